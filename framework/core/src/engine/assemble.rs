@@ -1,0 +1,333 @@
+//! Evaluation of the discrete equations at a Newton iterate: stress updates, cell kernels,
+//! loads, inertia, and scatter into the global residual and matrix.
+
+use super::simulation::Simulation;
+use super::stats::Phase;
+use crate::fem::mixed_up::{CellState, MAX_CELL_DOFS, cell_residual};
+use crate::mesh::facet_normal;
+use crate::model::Neumann;
+use crate::plugin::StressPointInput;
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Cells processed per parallel batch: bounds the memory of the local matrices
+/// (`BATCH × 16² × 8` bytes ≈ 8 MB) while keeping the scatter deterministic.
+const BATCH: usize = 4096;
+
+/// Why an evaluation failed; the engine cuts the step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EvaluationFailure {
+    /// A cell turned inside out (`det f ≤ 0`).
+    InvertedCell {
+        /// Cell index.
+        cell: usize,
+        /// `det f`.
+        det_f: f64,
+    },
+    /// A material law rejected the update.
+    Material {
+        /// Cell index.
+        cell: usize,
+        /// The law's reason.
+        reason: String,
+    },
+}
+
+impl std::fmt::Display for EvaluationFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::InvertedCell { cell, det_f } => write!(f, "cell {cell} inverted (det f = {det_f:e})"),
+            Self::Material { cell, reason } => write!(f, "material update failed in cell {cell}: {reason}"),
+        }
+    }
+}
+
+/// Per-step inputs of an evaluation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StepContext {
+    /// `t_{n+1}`.
+    pub time: f64,
+    /// `Δt`.
+    pub dt: f64,
+    /// `c_M` of the integrator (0 without inertia).
+    pub mass_coefficient: f64,
+}
+
+impl Simulation {
+    /// Incremental deformation gradient `f = I + Σ_a Δu_a ⊗ ∇_n N_a` of cell `c`.
+    pub(crate) fn incremental_deformation_gradient(&self, c: usize) -> Matrix3<f64> {
+        let dim = self.dim();
+        let per = dim + 1;
+        let mut f = Matrix3::identity();
+        for (k, &n) in self.model.mesh.cell(c).iter().enumerate() {
+            let g = self.geometry[c].gradients_n[k];
+            for i in 0..dim {
+                let du = self.unknowns[n * per + i];
+                for j in 0..dim {
+                    f[(i, j)] += du * g[j];
+                }
+            }
+        }
+        f
+    }
+
+    /// Stress updates of all points at the current unknowns.
+    pub(crate) fn update_stresses(&mut self, ctx: StepContext, want_tangent: bool) -> Result<(), EvaluationFailure> {
+        let start = Instant::now();
+        let time_n = ctx.time - ctx.dt;
+        for b in 0..self.blocks.len() {
+            let cells = &self.block_cells[b];
+            let inputs: Result<Vec<StressPointInput>, EvaluationFailure> = cells
+                .par_iter()
+                .map(|&c| {
+                    let f = self.incremental_deformation_gradient(c);
+                    let det_f = f.determinant();
+                    if !(det_f > 0.0) {
+                        return Err(EvaluationFailure::InvertedCell { cell: c, det_f });
+                    }
+                    let deposited = self.deposition_time[c];
+                    Ok(StressPointInput {
+                        incremental_deformation_gradient: f,
+                        dt: ctx.dt,
+                        age_n: (time_n - deposited).max(0.0),
+                        age: (ctx.time - deposited).max(0.0),
+                    })
+                })
+                .collect();
+            self.inputs[b] = inputs?;
+            self.blocks[b]
+                .update_all(&self.inputs[b], want_tangent, &mut self.responses[b])
+                .map_err(|(i, e)| EvaluationFailure::Material { cell: self.block_cells[b][i], reason: e.reason })?;
+        }
+        self.phase_times.add(Phase::StressUpdate, start);
+        Ok(())
+    }
+
+    /// Residual `R = f_int + M a_int - f_ext` at every global dof and, with `want_tangent`, the
+    /// effective matrix on the free equations (into `self.system.values`).
+    pub(crate) fn assemble(&mut self, ctx: StepContext, residual: &mut [f64], want_tangent: bool) {
+        let start = Instant::now();
+        let dim = self.dim();
+        let per = dim + 1;
+        let npc = dim + 1;
+        let n_local = npc * per;
+        let mesh = &self.model.mesh;
+        residual.iter_mut().for_each(|r| *r = 0.0);
+        let mut system = self.system.take().expect("linear system built before assembly");
+        if want_tangent {
+            system.values.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let stabilize = self.model.formulation.pressure_stabilization;
+        let n_cells = mesh.n_cells();
+        let mut batch_res = vec![0.0; BATCH * MAX_CELL_DOFS];
+        let mut batch_mat = vec![0.0; if want_tangent { BATCH * MAX_CELL_DOFS * MAX_CELL_DOFS } else { 0 }];
+        for first in (0..n_cells).step_by(BATCH) {
+            let count = BATCH.min(n_cells - first);
+            let this = &*self;
+            let kernel = |(i, (res, mat)): (usize, (&mut [f64], Option<&mut [f64]>))| {
+                let c = first + i;
+                let b = mesh.cell_block[c];
+                let slot = this.cell_slot[c];
+                let response = &this.responses[b][slot];
+                let f = this.inputs[b][slot].incremental_deformation_gradient;
+                let det_f = f.determinant();
+                let f_inv_t = f.try_inverse().unwrap_or_else(Matrix3::identity).transpose();
+                let geometry = &this.geometry[c];
+                let mut gradients = [Vector3::zeros(); 4];
+                let mut pressure = [0.0; 4];
+                let mut pressure_n = [0.0; 4];
+                for (k, &n) in mesh.cell(c).iter().enumerate() {
+                    gradients[k] = f_inv_t * geometry.gradients_n[k];
+                    pressure[k] = this.unknowns[n * per + dim];
+                    pressure_n[k] = this.pressure[n];
+                }
+                let state = CellState {
+                    dim,
+                    gradients: &gradients[..npc],
+                    reference_measure: geometry.reference_measure,
+                    log_det_f: det_f.ln(),
+                    kirchhoff_stress: &response.kirchhoff_stress,
+                    tangent: &response.tangent,
+                    pressure: &pressure[..npc],
+                    pressure_n: &pressure_n[..npc],
+                    bulk_modulus: response.moduli.bulk,
+                    stabilization_modulus: stabilize.then_some(response.moduli.shear),
+                };
+                cell_residual(&state, res, mat);
+            };
+            let res_chunks = batch_res[..count * MAX_CELL_DOFS].par_chunks_mut(MAX_CELL_DOFS);
+            if want_tangent {
+                let mat_chunks = batch_mat[..count * MAX_CELL_DOFS * MAX_CELL_DOFS].par_chunks_mut(MAX_CELL_DOFS * MAX_CELL_DOFS);
+                res_chunks.zip(mat_chunks).enumerate().for_each(|(i, (r, m))| kernel((i, (r, Some(m)))));
+            } else {
+                res_chunks.enumerate().for_each(|(i, r)| kernel((i, (r, None))));
+            }
+            for i in 0..count {
+                let c = first + i;
+                let res = &batch_res[i * MAX_CELL_DOFS..i * MAX_CELL_DOFS + n_local];
+                for (k, &n) in mesh.cell(c).iter().enumerate() {
+                    for j in 0..per {
+                        residual[n * per + j] += res[k * per + j];
+                    }
+                }
+                if want_tangent {
+                    let m = &batch_mat[i * MAX_CELL_DOFS * MAX_CELL_DOFS..];
+                    system.scatter(c, &m[..n_local * n_local]);
+                }
+            }
+        }
+        self.add_body_and_inertia_forces(ctx, residual, &mut system, want_tangent);
+        self.add_surface_loads(ctx, residual, &mut system, want_tangent);
+        self.system = Some(system);
+        self.phase_times.add(Phase::Assemble, start);
+    }
+
+    /// Lumped mass per node, `m_a = Σ_cells ρ_0 V_0 / (d+1)`.
+    pub fn lumped_mass(&self) -> Vec<f64> {
+        let mesh = &self.model.mesh;
+        let npc = mesh.nodes_per_cell();
+        let mut mass = vec![0.0; mesh.n_nodes()];
+        for c in 0..mesh.n_cells() {
+            let m = self.blocks[mesh.cell_block[c]].density() * self.geometry[c].reference_measure / npc as f64;
+            for &n in mesh.cell(c) {
+                mass[n] += m;
+            }
+        }
+        mass
+    }
+
+    fn add_body_and_inertia_forces(
+        &self,
+        ctx: StepContext,
+        residual: &mut [f64],
+        system: &mut super::system::LinearSystem,
+        want_tangent: bool,
+    ) {
+        let inertia = self.plugins.integrator.has_inertia();
+        if self.model.gravity.is_none() && !inertia {
+            return;
+        }
+        let dim = self.dim();
+        let per = dim + 1;
+        let mass = self.lumped_mass();
+        let n = self.model.mesh.n_nodes();
+        let mut a_int = vec![0.0; n * dim];
+        if inertia {
+            let du: Vec<f64> = (0..n * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect();
+            let (mut v, mut a) = (vec![0.0; n * dim], vec![0.0; n * dim]);
+            self.plugins.integrator.correct(ctx.dt, &du, &self.velocity, &self.acceleration, &mut v, &mut a, &mut a_int);
+        }
+        let g = self.model.gravity.unwrap_or_else(Vector3::zeros);
+        for node in 0..n {
+            for i in 0..dim {
+                let dof = node * per + i;
+                residual[dof] += mass[node] * (a_int[node * dim + i] - g[i]);
+                if inertia && want_tangent {
+                    if let Some(pos) = system.diagonal[dof] {
+                        system.values[pos] += ctx.mass_coefficient * mass[node];
+                    }
+                }
+            }
+        }
+    }
+
+    fn add_surface_loads(
+        &self,
+        ctx: StepContext,
+        residual: &mut [f64],
+        system: &mut super::system::LinearSystem,
+        want_tangent: bool,
+    ) {
+        let dim = self.dim();
+        let per = dim + 1;
+        let x: Vec<Vector3<f64>> = if self.model.neumann.iter().any(|l| matches!(l, Neumann::Pressure { .. })) {
+            self.current_positions()
+        } else {
+            Vec::new()
+        };
+        for load in &self.model.neumann {
+            match load {
+                Neumann::Traction { facets, initial_measure, value, amplitude, .. } => {
+                    let t = value * amplitude.at(ctx.time);
+                    for f in 0..facets.len() {
+                        let share = initial_measure[f] / dim as f64;
+                        for &n in facets.facet(f) {
+                            for i in 0..dim {
+                                residual[n * per + i] -= t[i] * share;
+                            }
+                        }
+                    }
+                }
+                Neumann::Pressure { facets, value, amplitude, .. } => {
+                    // Nodal force -P N / c with N the area-weighted normal (|N| = length in 2D,
+                    // twice the area in 3D), c = 2 in 2D (half the segment per node) and 6 in 3D.
+                    let p = value * amplitude.at(ctx.time);
+                    let share = if dim == 2 { 0.5 } else { 1.0 / 6.0 };
+                    for f in 0..facets.len() {
+                        let nodes = facets.facet(f);
+                        let normal = facet_normal(dim, nodes, &x);
+                        for &n in nodes {
+                            for i in 0..dim {
+                                residual[n * per + i] += p * share * normal[i];
+                            }
+                        }
+                        if want_tangent {
+                            let derivatives = normal_derivatives(dim, nodes, &x);
+                            for &n in nodes {
+                                for (k, &m) in nodes.iter().enumerate() {
+                                    for i in 0..dim {
+                                        for j in 0..dim {
+                                            let (Some(r), Some(c)) = (
+                                                system.dofs.equation[n * per + i],
+                                                system.dofs.equation[m * per + j],
+                                            ) else {
+                                                continue;
+                                            };
+                                            if let Some(pos) = system.pattern.position(r, c) {
+                                                system.values[pos] += p * share * derivatives[k][(i, j)];
+                                            }
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Node positions at the current iterate, `x_n + Δu`.
+    pub(crate) fn current_positions(&self) -> Vec<Vector3<f64>> {
+        let dim = self.dim();
+        let per = dim + 1;
+        self.model
+            .mesh
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(n, x)| {
+                let mut y = *x;
+                for i in 0..dim {
+                    y[i] += self.unknowns[n * per + i];
+                }
+                y
+            })
+            .collect()
+    }
+}
+
+/// `∂N/∂x_k` for each facet node `k`, with `N` the facet normal of [`facet_normal`]:
+/// 2D `N = R(q - p)` with `R = [[0, 1], [-1, 0]]`; 3D `N = (q-p)×(r-p)`, so
+/// `∂N/∂p = [r - q]×`, `∂N/∂q = [p - r]×`, `∂N/∂r = [q - p]×` (`[w]× v = w × v`).
+fn normal_derivatives(dim: usize, nodes: &[usize], x: &[Vector3<f64>]) -> [Matrix3<f64>; 3] {
+    let skew = |w: Vector3<f64>| Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
+    if dim == 2 {
+        let r = Matrix3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        [-r, r, Matrix3::zeros()]
+    } else {
+        let (p, q, s) = (x[nodes[0]], x[nodes[1]], x[nodes[2]]);
+        [skew(s - q), skew(p - s), skew(q - p)]
+    }
+}

@@ -1,0 +1,273 @@
+//! The simulation state and its construction from a [`Model`].
+
+use super::settings::NewtonSettings;
+use super::stats::{PhaseTimes, RunCounters};
+use super::system::LinearSystem;
+use crate::fem::simplex::shape_gradients;
+use crate::model::{Model, Prescribed};
+use crate::plugin::{MaterialBlock, PointResponse, Remesher, StressPointInput, TimeIntegrator, Tying};
+use crate::plugin::LinearSolver;
+use crate::tensor::Tangent6;
+use nalgebra::{Matrix3, Vector3};
+
+/// The plugins a simulation runs, chosen by the scene (absent = the effect is off and costs
+/// nothing).
+pub struct Plugins {
+    /// Time integrator.
+    pub integrator: Box<dyn TimeIntegrator>,
+    /// Linear solver.
+    pub linear_solver: Box<dyn LinearSolver>,
+    /// Remesher (effect `remeshing`).
+    pub remesher: Option<Box<dyn Remesher>>,
+    /// Tying (effect `tying`).
+    pub tying: Option<Box<dyn Tying>>,
+}
+
+/// Per-step geometry of a cell in the configuration at the start of the step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellGeometry {
+    /// `∇_n N_a` at `x_n`.
+    pub gradients_n: [Vector3<f64>; 4],
+    /// Stress-free measure `V_0 = V_n / J_n`.
+    pub reference_measure: f64,
+}
+
+/// A running simulation: the model, the plugins, the kinematic and material state.
+pub struct Simulation {
+    /// The model (its mesh holds the current node positions `x_n` of the last accepted step).
+    pub model: Model,
+    /// The plugins.
+    pub plugins: Plugins,
+    /// Newton and step-cut settings.
+    pub settings: NewtonSettings,
+    /// Time of the last accepted step.
+    pub time: f64,
+    /// Number of accepted steps.
+    pub step: usize,
+    /// Initial positions `X` of the nodes.
+    pub initial_positions: Vec<Vector3<f64>>,
+    /// Total displacement `x_n - X` of every node.
+    pub displacement: Vec<Vector3<f64>>,
+    /// Nodal velocity, `dim` per node.
+    pub velocity: Vec<f64>,
+    /// Nodal acceleration, `dim` per node.
+    pub acceleration: Vec<f64>,
+    /// Nodal pressure (Kirchhoff mean stress) at the last accepted step.
+    pub pressure: Vec<f64>,
+    /// Total volume ratio `J_n` of every cell (stress point).
+    pub jacobian: Vec<f64>,
+    /// Time at which every cell was deposited (its age is `t - deposition_time`).
+    pub deposition_time: Vec<f64>,
+    /// Accumulated wall time per phase.
+    pub phase_times: PhaseTimes,
+    /// Counters.
+    pub counters: RunCounters,
+    pub(crate) blocks: Vec<Box<dyn MaterialBlock>>,
+    pub(crate) block_cells: Vec<Vec<usize>>,
+    pub(crate) cell_slot: Vec<usize>,
+    pub(crate) inputs: Vec<Vec<StressPointInput>>,
+    pub(crate) responses: Vec<Vec<PointResponse>>,
+    pub(crate) geometry: Vec<CellGeometry>,
+    pub(crate) system: Option<LinearSystem>,
+    /// Unknowns of the current attempt: `Δu` at displacement dofs, `p_{n+1}` at pressure dofs.
+    pub(crate) unknowns: Vec<f64>,
+    pub(crate) scales: Scales,
+}
+
+/// Characteristic scales of the model, for the absolute convergence floors.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Scales {
+    pub length: f64,
+    pub force: f64,
+    pub pressure: f64,
+    pub volume: f64,
+}
+
+impl Simulation {
+    /// Sets up a simulation at `t = 0` with stress-free material everywhere.
+    pub fn new(model: Model, plugins: Plugins, settings: NewtonSettings) -> Result<Self, String> {
+        model.mesh.validate()?;
+        if model.materials.len() != model.mesh.block_names.len() {
+            return Err(format!(
+                "{} materials for {} mesh blocks",
+                model.materials.len(),
+                model.mesh.block_names.len()
+            ));
+        }
+        if plugins.integrator.has_inertia() && model.materials.is_empty() {
+            return Err("inertia needs a material density".into());
+        }
+        let dim = model.mesh.dim;
+        let n_nodes = model.mesh.n_nodes();
+        let n_cells = model.mesh.n_cells();
+        for d in &model.dirichlet {
+            if d.component >= dim {
+                return Err(format!("Dirichlet condition on `{}`: component {} in a {dim}D mesh", d.set, d.component));
+            }
+        }
+        let mut sim = Self {
+            time: 0.0,
+            step: 0,
+            initial_positions: model.mesh.nodes.clone(),
+            displacement: vec![Vector3::zeros(); n_nodes],
+            velocity: vec![0.0; n_nodes * dim],
+            acceleration: vec![0.0; n_nodes * dim],
+            pressure: vec![0.0; n_nodes],
+            jacobian: vec![1.0; n_cells],
+            deposition_time: vec![0.0; n_cells],
+            phase_times: PhaseTimes::default(),
+            counters: RunCounters::default(),
+            blocks: Vec::new(),
+            block_cells: Vec::new(),
+            cell_slot: Vec::new(),
+            inputs: Vec::new(),
+            responses: Vec::new(),
+            geometry: Vec::new(),
+            system: None,
+            unknowns: Vec::new(),
+            scales: Scales { length: 1.0, force: 1.0, pressure: 1.0, volume: 1.0 },
+            model,
+            plugins,
+            settings,
+        };
+        sim.rebuild_blocks(None)?;
+        sim.scales = sim.compute_scales();
+        Ok(sim)
+    }
+
+    /// Spatial dimension.
+    pub fn dim(&self) -> usize {
+        self.model.mesh.dim
+    }
+
+    /// Groups cells by block and (re)creates the material blocks. With `source`, new cell `c`
+    /// takes the committed state of old cell `source[c]` (remeshing).
+    pub(crate) fn rebuild_blocks(&mut self, source: Option<&[Option<usize>]>) -> Result<(), String> {
+        let mesh = &self.model.mesh;
+        let n_blocks = mesh.block_names.len();
+        let mut block_cells = vec![Vec::new(); n_blocks];
+        let mut cell_slot = vec![0; mesh.n_cells()];
+        for c in 0..mesh.n_cells() {
+            let b = mesh.cell_block[c];
+            cell_slot[c] = block_cells[b].len();
+            block_cells[b].push(c);
+        }
+        match source {
+            None => {
+                self.blocks = (0..n_blocks).map(|b| self.model.materials[b].new_block(block_cells[b].len())).collect();
+            }
+            Some(source) => {
+                for (b, cells) in block_cells.iter().enumerate() {
+                    let map: Vec<Option<usize>> = cells
+                        .iter()
+                        .map(|&c| source[c].filter(|&old| self.block_cells_old_block(old) == Some(b)).map(|old| self.cell_slot[old]))
+                        .collect();
+                    self.blocks[b].remap(&map);
+                }
+            }
+        }
+        let zero = PointResponse {
+            kirchhoff_stress: Matrix3::zeros(),
+            tangent: Tangent6::zeros(),
+            moduli: crate::plugin::Moduli { bulk: 1.0, shear: 1.0 },
+        };
+        let input = StressPointInput { incremental_deformation_gradient: Matrix3::identity(), dt: 0.0, age_n: 0.0, age: 0.0 };
+        self.inputs = block_cells.iter().map(|c| vec![input; c.len()]).collect();
+        self.responses = block_cells.iter().map(|c| vec![zero; c.len()]).collect();
+        self.block_cells = block_cells;
+        self.cell_slot = cell_slot;
+        Ok(())
+    }
+
+    fn block_cells_old_block(&self, old_cell: usize) -> Option<usize> {
+        self.block_cells.iter().position(|cells| cells.get(self.cell_slot[old_cell]) == Some(&old_cell))
+    }
+
+    fn compute_scales(&self) -> Scales {
+        let mesh = &self.model.mesh;
+        let (lo, hi) = mesh.nodes.iter().fold(
+            (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)),
+            |(lo, hi), x| (lo.inf(x), hi.sup(x)),
+        );
+        let length = (hi - lo).norm().max(f64::MIN_POSITIVE);
+        let shear = self
+            .blocks
+            .iter()
+            .filter(|b| !b.is_empty())
+            .map(|b| b.moduli(0, 0.0).shear)
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let dim = mesh.dim as i32;
+        Scales { length, force: shear * length.powi(dim - 1), pressure: shear, volume: length.powi(dim) }
+    }
+
+    /// Recomputes the start-of-step cell geometry from the current node positions.
+    pub(crate) fn update_geometry(&mut self) -> Result<(), String> {
+        let mesh = &self.model.mesh;
+        let dim = mesh.dim;
+        let mut geometry = Vec::with_capacity(mesh.n_cells());
+        for c in 0..mesh.n_cells() {
+            let mut x = [Vector3::zeros(); 4];
+            for (k, &n) in mesh.cell(c).iter().enumerate() {
+                x[k] = mesh.nodes[n];
+            }
+            let (gradients_n, measure) =
+                shape_gradients(dim, &x[..dim + 1]).filter(|(_, m)| *m > 0.0).ok_or_else(|| format!("cell {c} is inverted"))?;
+            geometry.push(CellGeometry { gradients_n, reference_measure: measure / self.jacobian[c] });
+        }
+        self.geometry = geometry;
+        Ok(())
+    }
+
+    /// Flags of the dofs with a Dirichlet condition.
+    pub(crate) fn constrained_dofs(&self) -> Vec<bool> {
+        let per = self.dim() + 1;
+        let mut flags = vec![false; self.model.mesh.n_nodes() * per];
+        for d in &self.model.dirichlet {
+            for &n in &d.nodes {
+                flags[n * per + d.component] = true;
+            }
+        }
+        flags
+    }
+
+    /// Total displacement prescribed at `t` for node `node` (`None` for a velocity condition).
+    pub(crate) fn prescribed_increment(&self, value: &Prescribed, node: usize, component: usize, t: f64, dt: f64) -> f64 {
+        match value {
+            Prescribed::Displacement { value, amplitude } => value * amplitude.at(t) - self.displacement[node][component],
+            Prescribed::Velocity { value, amplitude } => value * amplitude.at(t) * dt,
+            Prescribed::Field(f) => f(t, &self.initial_positions[node]) - self.displacement[node][component],
+        }
+    }
+
+    /// Cauchy stress `σ = (dev τ + p̄ I)/J` of every cell at the last accepted step.
+    pub fn cauchy_stress(&self) -> Vec<Matrix3<f64>> {
+        let mesh = &self.model.mesh;
+        (0..mesh.n_cells())
+            .map(|c| {
+                let b = mesh.cell_block[c];
+                let tau = self.responses[b][self.cell_slot[c]].kirchhoff_stress;
+                let p: Vec<f64> = mesh.cell(c).iter().map(|&n| self.pressure[n]).collect();
+                crate::fem::mixed_up::mixed_kirchhoff(&tau, crate::fem::mixed_up::mean_pressure(&p)) / self.jacobian[c]
+            })
+            .collect()
+    }
+
+    /// Material blocks (for output of state fields).
+    pub fn material_blocks(&self) -> &[Box<dyn MaterialBlock>] {
+        &self.blocks
+    }
+
+    /// Position of cell `c` in its block.
+    pub fn cell_slot(&self, c: usize) -> usize {
+        self.cell_slot[c]
+    }
+
+    /// Number of equations of the current linear system (0 before the first step).
+    pub fn n_equations(&self) -> usize {
+        self.system.as_ref().map_or_else(
+            || self.constrained_dofs().iter().filter(|c| !**c).count(),
+            |s| s.dofs.n_equations,
+        )
+    }
+}

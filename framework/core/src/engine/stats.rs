@@ -1,0 +1,104 @@
+//! Run statistics: wall time per phase of the step, Newton and linear-solver counters.
+
+use serde::Serialize;
+use std::time::Instant;
+
+/// The phases of one time step, in the order the engine runs them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// Age the material points.
+    Age,
+    /// Remesh if due and project the state.
+    Remesh,
+    /// Build the tying constraint.
+    Tying,
+    /// (Re)build the sparse pattern and symbolic analysis.
+    Pattern,
+    /// Predictor and Dirichlet increments.
+    Predict,
+    /// Material stress updates.
+    StressUpdate,
+    /// Cell kernels, loads, inertia and scatter into the global system.
+    Assemble,
+    /// Numeric factorization and solve.
+    Solve,
+    /// Commit the accepted step (move the nodes, store the state).
+    Commit,
+    /// Write output files.
+    Output,
+}
+
+impl Phase {
+    /// Every phase in step order.
+    pub const ALL: [Phase; 10] = [
+        Phase::Age,
+        Phase::Remesh,
+        Phase::Tying,
+        Phase::Pattern,
+        Phase::Predict,
+        Phase::StressUpdate,
+        Phase::Assemble,
+        Phase::Solve,
+        Phase::Commit,
+        Phase::Output,
+    ];
+
+    /// Snake-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Age => "age",
+            Phase::Remesh => "remesh",
+            Phase::Tying => "tying",
+            Phase::Pattern => "pattern",
+            Phase::Predict => "predict",
+            Phase::StressUpdate => "stress_update",
+            Phase::Assemble => "assemble",
+            Phase::Solve => "solve",
+            Phase::Commit => "commit",
+            Phase::Output => "output",
+        }
+    }
+}
+
+/// Accumulated wall time per phase (seconds).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PhaseTimes {
+    seconds: [f64; 10],
+}
+
+impl PhaseTimes {
+    /// Adds the time since `start` to `phase`.
+    pub fn add(&mut self, phase: Phase, start: Instant) {
+        self.seconds[phase as usize] += start.elapsed().as_secs_f64();
+    }
+    /// Seconds spent in `phase`.
+    pub fn get(&self, phase: Phase) -> f64 {
+        self.seconds[phase as usize]
+    }
+    /// Total over all phases.
+    pub fn total(&self) -> f64 {
+        self.seconds.iter().sum()
+    }
+    /// `(name, seconds)` pairs in step order.
+    pub fn entries(&self) -> Vec<(&'static str, f64)> {
+        Phase::ALL.iter().map(|p| (p.name(), self.get(*p))).collect()
+    }
+}
+
+/// Counters over a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct RunCounters {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected attempts (step cuts).
+    pub cuts: usize,
+    /// Newton iterations over all attempts (linear solves).
+    pub newton_iterations: usize,
+    /// Largest number of Newton iterations in an accepted step.
+    pub max_newton_iterations: usize,
+    /// Remeshes.
+    pub remeshes: usize,
+    /// Sparse pattern builds.
+    pub pattern_builds: usize,
+}

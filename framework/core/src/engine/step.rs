@@ -1,0 +1,265 @@
+//! One time step: age → remesh if due (+ project state) → tying constraint → predict → Newton →
+//! commit, or cut the step and retry.
+
+use super::assemble::StepContext;
+use super::newton::{IterationNorms, NewtonFailure};
+use super::simulation::Simulation;
+use super::stats::Phase;
+use super::system::LinearSystem;
+use crate::plugin::RemeshReport;
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::time::Instant;
+
+/// What an accepted step did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepReport {
+    /// Step number (1-based).
+    pub step: usize,
+    /// Time `t_{n+1}`.
+    pub time: f64,
+    /// Step size actually taken.
+    pub dt: f64,
+    /// Cuts before this step was accepted.
+    pub cuts: usize,
+    /// Newton iterates of the accepted attempt.
+    pub iterations: Vec<IterationNorms>,
+    /// Remesh report, if the step remeshed.
+    pub remesh: Option<RemeshReport>,
+}
+
+impl StepReport {
+    /// Linear solves of the accepted attempt.
+    pub fn newton_iterations(&self) -> usize {
+        self.iterations.len().saturating_sub(1)
+    }
+    /// Final residual norm (momentum).
+    pub fn residual(&self) -> f64 {
+        self.iterations.last().map_or(0.0, |i| i.residual_u)
+    }
+}
+
+/// The run cannot continue: every retry failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepFailure {
+    /// Time of the last accepted step.
+    pub time: f64,
+    /// Smallest step tried.
+    pub dt: f64,
+    /// The failure of every attempt, largest step first.
+    pub attempts: Vec<(f64, String)>,
+    /// What to try next.
+    pub advice: String,
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "step from t = {:e} failed after {} attempts:", self.time, self.attempts.len())?;
+        for (dt, why) in &self.attempts {
+            writeln!(f, "  dt = {dt:.4e}: {why}")?;
+        }
+        write!(f, "{}", self.advice)
+    }
+}
+
+impl Simulation {
+    /// Advances by `dt`, cutting the step by `cut_factor` and retrying up to `max_cuts` times.
+    /// Returns the accepted step (which may be shorter than `dt`: the caller continues from
+    /// [`Simulation::time`]).
+    pub fn advance(&mut self, dt: f64) -> Result<StepReport, StepFailure> {
+        let remesh = self.remesh_if_due().map_err(|e| StepFailure {
+            time: self.time,
+            dt,
+            attempts: vec![(dt, format!("remeshing failed: {e}"))],
+            advice: "check the remesher parameters".into(),
+        })?;
+        let mut attempts = Vec::new();
+        let mut h = dt;
+        loop {
+            match self.attempt(h) {
+                Ok(iterations) => {
+                    self.commit(h);
+                    self.counters.steps += 1;
+                    self.counters.max_newton_iterations =
+                        self.counters.max_newton_iterations.max(iterations.len().saturating_sub(1));
+                    return Ok(StepReport { step: self.step, time: self.time, dt: h, cuts: attempts.len(), iterations, remesh });
+                }
+                Err(failure) => {
+                    self.plugins.integrator.reject();
+                    attempts.push((h, failure.to_string()));
+                    if attempts.len() > self.settings.max_cuts {
+                        let advice = advice_for(&failure);
+                        return Err(StepFailure { time: self.time, dt: h, attempts, advice });
+                    }
+                    self.counters.cuts += 1;
+                    h *= self.settings.cut_factor;
+                }
+            }
+        }
+    }
+
+    /// One attempt at step size `h` from the committed state; on error nothing is committed.
+    fn attempt(&mut self, h: f64) -> Result<Vec<IterationNorms>, NewtonFailure> {
+        let time = self.time + h;
+        self.prepare_system().map_err(NewtonFailure::LinearSolver)?;
+        let start = Instant::now();
+        self.predict(time, h);
+        self.phase_times.add(Phase::Predict, start);
+        let ctx = StepContext { time, dt: h, mass_coefficient: self.plugins.integrator.mass_coefficient(h) };
+        self.newton(ctx).map(|r| r.iterations)
+    }
+
+    /// Rebuilds the geometry, the tying constraint and (if the key changed) the linear system.
+    fn prepare_system(&mut self) -> Result<(), String> {
+        if let Some(tying) = self.plugins.tying.as_mut() {
+            let start = Instant::now();
+            let constraints = tying.build(&self.model.mesh, self.model.mesh.dim + 1)?;
+            self.phase_times.add(Phase::Tying, start);
+            if !constraints.tied.is_empty() {
+                return Err(format!(
+                    "tying `{}` produced {} tied dofs, but this build has no constrained assembly yet",
+                    tying.name(),
+                    constraints.tied.len()
+                ));
+            }
+        }
+        self.update_geometry()?;
+        let key = (self.model.mesh.topology_version, 0);
+        if self.system.as_ref().is_none_or(|s| s.key != key) {
+            let start = Instant::now();
+            let system = LinearSystem::build(&self.model.mesh, &self.constrained_dofs(), key);
+            self.plugins.linear_solver.analyze(&system.pattern)?;
+            self.system = Some(system);
+            self.counters.pattern_builds += 1;
+            self.phase_times.add(Phase::Pattern, start);
+        }
+        Ok(())
+    }
+
+    /// Sets the unknowns of the attempt: Dirichlet increments, the integrator's predictor for
+    /// the free displacement dofs, the committed pressure.
+    fn predict(&mut self, time: f64, h: f64) {
+        let dim = self.dim();
+        let per = dim + 1;
+        let n = self.model.mesh.n_nodes();
+        let mut du = vec![0.0; n * dim];
+        self.plugins.integrator.predict(h, &self.velocity, &self.acceleration, &mut du);
+        let mut unknowns = vec![0.0; n * per];
+        for node in 0..n {
+            for i in 0..dim {
+                unknowns[node * per + i] = du[node * dim + i];
+            }
+            unknowns[node * per + dim] = self.pressure[node];
+        }
+        for d in &self.model.dirichlet {
+            for &node in &d.nodes {
+                unknowns[node * per + d.component] = self.prescribed_increment(&d.value, node, d.component, time, h);
+            }
+        }
+        self.unknowns = unknowns;
+    }
+
+    /// Accepts the attempt: moves the nodes, updates kinematics, pressure, volume ratios and the
+    /// material states.
+    fn commit(&mut self, h: f64) {
+        let start = Instant::now();
+        let dim = self.dim();
+        let per = dim + 1;
+        let n = self.model.mesh.n_nodes();
+        let du: Vec<f64> = (0..n * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect();
+        let (mut v, mut a, mut a_int) = (vec![0.0; n * dim], vec![0.0; n * dim], vec![0.0; n * dim]);
+        self.plugins.integrator.correct(h, &du, &self.velocity, &self.acceleration, &mut v, &mut a, &mut a_int);
+        self.velocity = v;
+        self.acceleration = a;
+        for node in 0..n {
+            let mut d = Vector3::zeros();
+            for i in 0..dim {
+                d[i] = du[node * dim + i];
+            }
+            self.model.mesh.nodes[node] += d;
+            self.displacement[node] += d;
+            self.pressure[node] = self.unknowns[node * per + dim];
+        }
+        for c in 0..self.model.mesh.n_cells() {
+            let b = self.model.mesh.cell_block[c];
+            let f = self.inputs[b][self.cell_slot[c]].incremental_deformation_gradient;
+            self.jacobian[c] *= f.determinant();
+        }
+        for block in &mut self.blocks {
+            block.commit();
+        }
+        self.plugins.integrator.accept();
+        self.time += h;
+        self.step += 1;
+        self.phase_times.add(Phase::Commit, start);
+    }
+
+    /// Calls the remesher if the scene enabled one and it is due; applies its result.
+    fn remesh_if_due(&mut self) -> Result<Option<RemeshReport>, String> {
+        let Some(remesher) = self.plugins.remesher.as_mut() else { return Ok(None) };
+        let start = Instant::now();
+        let mesh = &self.model.mesh;
+        let min_quality = (0..mesh.n_cells())
+            .map(|c| crate::fem::simplex::quality(mesh.dim, mesh.cell(c), &mesh.nodes))
+            .fold(f64::INFINITY, f64::min);
+        if !remesher.is_due(self.step, min_quality) {
+            self.phase_times.add(Phase::Remesh, start);
+            return Ok(None);
+        }
+        let remeshed = remesher.remesh(mesh)?;
+        let report = remeshed.report;
+        self.apply_remesh(remeshed)?;
+        self.counters.remeshes += 1;
+        self.phase_times.add(Phase::Remesh, start);
+        Ok(Some(report))
+    }
+
+    /// Carries nodal and stress-point data over to a new mesh.
+    fn apply_remesh(&mut self, r: crate::plugin::Remeshed) -> Result<(), String> {
+        let dim = self.dim();
+        let n_new = r.mesh.n_nodes();
+        if r.node_source.len() != n_new || r.node_parents.len() != n_new || r.cell_source.len() != r.mesh.n_cells() {
+            return Err("remesher returned inconsistent provenance".into());
+        }
+        r.mesh.validate()?;
+        let pick = |values: &[f64], per: usize| -> Vec<f64> {
+            let mut out = vec![0.0; n_new * per];
+            for node in 0..n_new {
+                for k in 0..per {
+                    out[node * per + k] = match r.node_source[node] {
+                        Some(old) => values[old * per + k],
+                        None => r.node_parents[node].iter().map(|(old, w)| w * values[old * per + k]).sum(),
+                    };
+                }
+            }
+            out
+        };
+        let flat = |v: &[Vector3<f64>]| -> Vec<f64> { v.iter().flat_map(|x| [x.x, x.y, x.z]).collect() };
+        let unflat = |v: Vec<f64>| -> Vec<Vector3<f64>> { v.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect() };
+        self.velocity = pick(&self.velocity, dim);
+        self.acceleration = pick(&self.acceleration, dim);
+        self.pressure = pick(&self.pressure, 1);
+        self.displacement = unflat(pick(&flat(&self.displacement), 3));
+        self.initial_positions = unflat(pick(&flat(&self.initial_positions), 3));
+        self.jacobian = r.cell_source.iter().map(|s| s.map_or(1.0, |c| self.jacobian[c])).collect();
+        self.deposition_time = r.cell_source.iter().map(|s| s.map_or(self.time, |c| self.deposition_time[c])).collect();
+        let mut mesh = r.mesh;
+        mesh.topology_version = self.model.mesh.topology_version + 1;
+        self.model.mesh = mesh;
+        self.rebuild_blocks(Some(&r.cell_source))
+    }
+}
+
+fn advice_for(failure: &NewtonFailure) -> String {
+    match failure {
+        NewtonFailure::Evaluation(_) => {
+            "cells invert or the material fails even at small steps: the load may exceed what the structure carries (collapse), or the mesh is too coarse for the deformation".into()
+        }
+        NewtonFailure::LinearSolver(_) => {
+            "the effective matrix is singular: check that the Dirichlet conditions remove every rigid-body motion (quasi-static runs need them)".into()
+        }
+        NewtonFailure::IterationCap { .. } | NewtonFailure::Diverged { .. } | NewtonFailure::NotFinite => {
+            "Newton does not converge even at small steps: a limit point (buckling/collapse) or an inconsistent tangent in a plugin; try `strata check` and smaller `time.dt`".into()
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! Extension points: the traits plugins implement, and the registry that maps the names used in
+//! scenes to factories with a parameter schema.
+
+pub mod aging;
+pub mod integrator;
+pub mod linear_solver;
+pub mod material;
+pub mod registry;
+pub mod remesher;
+pub mod tying;
+
+pub use aging::{AgingLaw, NoAging};
+pub use integrator::TimeIntegrator;
+pub use linear_solver::{LinearSolver, LinearSolverStats};
+pub use material::{
+    LawBlock, MaterialBlock, MaterialFailure, MaterialLaw, MaterialModel, Moduli, NamedLaw, PointResponse,
+    StateField, StressPointInput, StressUpdate,
+};
+pub use registry::{Factory, ParamSpec, Params, Plugin, PluginInfo, PluginKind, Registry};
+pub use remesher::{RemeshReport, Remesher, Remeshed};
+pub use tying::{LinearConstraints, TiedDof, Tying};

@@ -1,0 +1,48 @@
+//! The remeshing extension point (PFEM): rebuild the connectivity from the particles.
+
+use crate::mesh::Mesh;
+
+/// Quality and volume bookkeeping of one remesh, written to the run log and summary.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RemeshReport {
+    /// Smallest cell quality after remeshing (1 = equilateral, see [`crate::fem::simplex::quality`]).
+    pub min_quality: f64,
+    /// Mean cell quality after remeshing.
+    pub mean_quality: f64,
+    /// Domain measure (area/volume) before remeshing.
+    pub measure_before: f64,
+    /// Domain measure after remeshing.
+    pub measure_after: f64,
+}
+
+/// The outcome of a remesh: a new mesh over (a superset or subset of) the particles, with the
+/// provenance the engine needs to carry nodal and stress-point data across.
+#[derive(Debug, Clone)]
+pub struct Remeshed {
+    /// The new mesh (nodes, cells, blocks and boundary sets).
+    pub mesh: Mesh,
+    /// For every new node, the old node it is (`Some`), or `None` for an inserted node whose
+    /// nodal values the engine interpolates from `node_parents`.
+    pub node_source: Vec<Option<usize>>,
+    /// For inserted nodes: old nodes and weights to interpolate from (empty for kept nodes).
+    pub node_parents: Vec<Vec<(usize, f64)>>,
+    /// For every new cell, the old cell whose stress-point state it takes (nearest neighbour),
+    /// or `None` for a fresh, stress-free state.
+    pub cell_source: Vec<Option<usize>>,
+    /// Quality and volume report.
+    pub report: RemeshReport,
+}
+
+/// Rebuilds the connectivity of a particle cloud.
+///
+/// Contract: `is_due` is cheap and called at every step when remeshing is enabled; `remesh` keeps
+/// the boundary of the domain (no particle on the boundary moves) and returns a conforming,
+/// positively oriented mesh.
+pub trait Remesher: Send + Sync {
+    /// Registry name.
+    fn name(&self) -> &str;
+    /// Whether a remesh is due at this step given the smallest current cell quality.
+    fn is_due(&self, step: usize, min_quality: f64) -> bool;
+    /// Rebuilds the mesh from the current particle positions (`mesh.nodes`).
+    fn remesh(&mut self, mesh: &Mesh) -> Result<Remeshed, String>;
+}

@@ -1,0 +1,115 @@
+//! Shared helpers of the verification tests: model construction, closed-form integration over
+//! cells, observed orders of convergence.
+
+use nalgebra::Vector3;
+use std::sync::Arc;
+use strata::engine::{NewtonSettings, Plugins, Simulation};
+use strata::model::Model;
+use strata::plugin::{MaterialModel, NamedLaw};
+use strata_builtin::alpha_bossak::AlphaBossak;
+use strata_builtin::log_strain_elastic::LogStrainElastic;
+use strata_builtin::quasi_static::QuasiStatic;
+
+/// A log-strain elastic material.
+pub fn elastic(bulk_modulus: f64, shear_modulus: f64, density: f64) -> Arc<dyn MaterialModel> {
+    Arc::new(NamedLaw {
+        name: "log_strain_elastic".into(),
+        law: Arc::new(LogStrainElastic { bulk_modulus, shear_modulus, density }),
+    })
+}
+
+/// A quasi-static simulation with the direct solver and default Newton settings.
+pub fn quasi_static(model: Model) -> Simulation {
+    let plugins = Plugins {
+        integrator: Box::new(QuasiStatic),
+        linear_solver: Box::new(strata::solver::FaerLu::new()),
+        remesher: None,
+        tying: None,
+    };
+    Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
+}
+
+/// An α-Bossak simulation with the direct solver.
+pub fn dynamic(model: Model, alpha: f64) -> Simulation {
+    let plugins = Plugins {
+        integrator: Box::new(AlphaBossak::new(alpha)),
+        linear_solver: Box::new(strata::solver::FaerLu::new()),
+        remesher: None,
+        tying: None,
+    };
+    Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
+}
+
+/// Gauss–Legendre points and weights on [0, 1] (4 points: exact for degree 7).
+const GAUSS4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// `∫_cell g(λ, x) dV` over a simplex with vertices `v`, by the collapsed (Duffy) tensor product
+/// of 4-point Gauss rules: exact for polynomials of degree ≤ 5 in 2D and ≤ 4 in 3D. `g` receives
+/// the barycentric coordinates and the point.
+pub fn integrate_simplex(dim: usize, v: &[Vector3<f64>], g: impl Fn(&[f64; 4], &Vector3<f64>) -> f64) -> f64 {
+    let measure = strata::fem::simplex::signed_measure(dim, &(0..=dim).collect::<Vec<_>>(), v);
+    let mut sum = 0.0;
+    for &(s, ws) in &GAUSS4 {
+        for &(t, wt) in &GAUSS4 {
+            if dim == 2 {
+                let l = [1.0 - s - (1.0 - s) * t, s, (1.0 - s) * t, 0.0];
+                let x = v[0] * l[0] + v[1] * l[1] + v[2] * l[2];
+                sum += ws * wt * (1.0 - s) * 2.0 * g(&l, &x);
+            } else {
+                for &(r, wr) in &GAUSS4 {
+                    let (l1, l2, l3) = (s, (1.0 - s) * t, (1.0 - s) * (1.0 - t) * r);
+                    let l = [1.0 - l1 - l2 - l3, l1, l2, l3];
+                    let x = v[0] * l[0] + v[1] * l[1] + v[2] * l[2] + v[3] * l[3];
+                    sum += ws * wt * wr * (1.0 - s).powi(2) * (1.0 - t) * 6.0 * g(&l, &x);
+                }
+            }
+        }
+    }
+    sum * measure
+}
+
+/// Observed orders `log(e_i/e_{i+1}) / log(h_i/h_{i+1})` of a refinement sequence.
+pub fn observed_orders(h: &[f64], e: &[f64]) -> Vec<f64> {
+    (1..h.len()).map(|i| (e[i - 1] / e[i]).ln() / (h[i - 1] / h[i]).ln()).collect()
+}
+
+/// L2 norm over the initial configuration of `u_h - u_exact` for the displacement field of a
+/// simulation (`u_h` linear per cell from the nodal values).
+pub fn displacement_l2_error(sim: &Simulation, exact: impl Fn(&Vector3<f64>) -> Vector3<f64>) -> f64 {
+    let mesh = &sim.model.mesh;
+    let dim = mesh.dim;
+    let mut sum = 0.0;
+    for c in 0..mesh.n_cells() {
+        let nodes = mesh.cell(c);
+        let x0: Vec<Vector3<f64>> = nodes.iter().map(|&n| sim.initial_positions[n]).collect();
+        sum += integrate_simplex(dim, &x0, |l, x| {
+            let mut uh = Vector3::zeros();
+            for (k, &n) in nodes.iter().enumerate() {
+                uh += sim.displacement[n] * l[k];
+            }
+            (uh - exact(x)).norm_squared()
+        });
+    }
+    sum.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The collapsed rule integrates `x² y` exactly over a triangle and `x y z` over a tetrahedron
+    /// (independent values: the unit simplex moments `∫ x²y = 2!1!/5! ·2·½ = 1/60`, `∫ xyz = 1/720`).
+    #[test]
+    fn collapsed_rule_is_exact_for_monomials() {
+        let v = [Vector3::zeros(), Vector3::x(), Vector3::y(), Vector3::z()];
+        let tri = integrate_simplex(2, &v[..3], |_, x| x.x * x.x * x.y);
+        assert!((tri - 1.0 / 60.0).abs() < 1e-15);
+        let tet = integrate_simplex(3, &v, |_, x| x.x * x.y * x.z);
+        assert!((tet - 1.0 / 720.0).abs() < 1e-15);
+    }
+}
