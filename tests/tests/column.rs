@@ -6,9 +6,9 @@
 //! finite-strain terms (relative size ~1e-5) stay well below the discretisation error.
 
 use nalgebra::Vector3;
+use strata::engine::{RunControl, run};
 use strata::mesh::{box_mesh, rectangle_mesh};
 use strata::model::{Amplitude, Model, Prescribed};
-use strata::engine::{RunControl, run};
 use strata_tests::{displacement_l2_error, elastic, observed_orders, quasi_static};
 
 const H: f64 = 1.0;

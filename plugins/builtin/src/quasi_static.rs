@@ -19,7 +19,16 @@ impl TimeIntegrator for QuasiStatic {
     fn mass_coefficient(&self, _dt: f64) -> f64 {
         0.0
     }
-    fn correct(&self, dt: f64, du: &[f64], _v_n: &[f64], _a_n: &[f64], v: &mut [f64], a: &mut [f64], a_int: &mut [f64]) {
+    fn correct(
+        &self,
+        dt: f64,
+        du: &[f64],
+        _v_n: &[f64],
+        _a_n: &[f64],
+        v: &mut [f64],
+        a: &mut [f64],
+        a_int: &mut [f64],
+    ) {
         for k in 0..du.len() {
             v[k] = du[k] / dt;
             a[k] = 0.0;

@@ -83,7 +83,7 @@ impl Simulation {
                 .map(|&c| {
                     let f = self.incremental_deformation_gradient(c);
                     let det_f = f.determinant();
-                    if !(det_f > 0.0) {
+                    if det_f.is_nan() || det_f <= 0.0 {
                         return Err(EvaluationFailure::InvertedCell { cell: c, det_f });
                     }
                     let deposited = self.deposition_time[c];
@@ -158,7 +158,8 @@ impl Simulation {
             };
             let res_chunks = batch_res[..count * MAX_CELL_DOFS].par_chunks_mut(MAX_CELL_DOFS);
             if want_tangent {
-                let mat_chunks = batch_mat[..count * MAX_CELL_DOFS * MAX_CELL_DOFS].par_chunks_mut(MAX_CELL_DOFS * MAX_CELL_DOFS);
+                let mat_chunks =
+                    batch_mat[..count * MAX_CELL_DOFS * MAX_CELL_DOFS].par_chunks_mut(MAX_CELL_DOFS * MAX_CELL_DOFS);
                 res_chunks.zip(mat_chunks).enumerate().for_each(|(i, (r, m))| kernel((i, (r, Some(m)))));
             } else {
                 res_chunks.enumerate().for_each(|(i, r)| kernel((i, (r, None))));
@@ -216,17 +217,26 @@ impl Simulation {
         if inertia {
             let du: Vec<f64> = (0..n * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect();
             let (mut v, mut a) = (vec![0.0; n * dim], vec![0.0; n * dim]);
-            self.plugins.integrator.correct(ctx.dt, &du, &self.velocity, &self.acceleration, &mut v, &mut a, &mut a_int);
+            self.plugins.integrator.correct(
+                ctx.dt,
+                &du,
+                &self.velocity,
+                &self.acceleration,
+                &mut v,
+                &mut a,
+                &mut a_int,
+            );
         }
-        let g = self.model.gravity.unwrap_or_else(Vector3::zeros);
+        let g = self.model.gravity.unwrap_or_else(Vector3::zeros) * self.model.gravity_amplitude.at(ctx.time);
         for node in 0..n {
             for i in 0..dim {
                 let dof = node * per + i;
                 residual[dof] += mass[node] * (a_int[node * dim + i] - g[i]);
-                if inertia && want_tangent {
-                    if let Some(pos) = system.diagonal[dof] {
-                        system.values[pos] += ctx.mass_coefficient * mass[node];
-                    }
+                if inertia
+                    && want_tangent
+                    && let Some(pos) = system.diagonal[dof]
+                {
+                    system.values[pos] += ctx.mass_coefficient * mass[node];
                 }
             }
         }
@@ -278,10 +288,9 @@ impl Simulation {
                                 for (k, &m) in nodes.iter().enumerate() {
                                     for i in 0..dim {
                                         for j in 0..dim {
-                                            let (Some(r), Some(c)) = (
-                                                system.dofs.equation[n * per + i],
-                                                system.dofs.equation[m * per + j],
-                                            ) else {
+                                            let (Some(r), Some(c)) =
+                                                (system.dofs.equation[n * per + i], system.dofs.equation[m * per + j])
+                                            else {
                                                 continue;
                                             };
                                             if let Some(pos) = system.pattern.position(r, c) {

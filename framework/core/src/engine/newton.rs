@@ -112,9 +112,8 @@ impl Simulation {
             let (size_u, size_p) = self.solution_size(system);
             let ok_cor_u = last_correction.0 <= (s.relative_tolerance * size_u).max(floor(self.scales.length));
             let ok_cor_p = last_correction.1 <= (s.relative_tolerance * size_p).max(floor(self.scales.pressure));
-            let predictor_exact = iterations.is_empty()
-                && ru <= floor(self.scales.force)
-                && rp <= floor(self.scales.volume);
+            let predictor_exact =
+                iterations.is_empty() && ru <= floor(self.scales.force) && rp <= floor(self.scales.volume);
             iterations.push(IterationNorms { residual_u: ru, residual_p: rp, correction_u: 0.0, correction_p: 0.0 });
             if (ok_res_u && ok_res_p && ok_cor_u && ok_cor_p) || predictor_exact {
                 return Ok(NewtonReport { iterations });

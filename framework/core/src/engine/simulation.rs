@@ -5,8 +5,8 @@ use super::stats::{PhaseTimes, RunCounters};
 use super::system::LinearSystem;
 use crate::fem::simplex::shape_gradients;
 use crate::model::{Model, Prescribed};
-use crate::plugin::{MaterialBlock, PointResponse, Remesher, StressPointInput, TimeIntegrator, Tying};
 use crate::plugin::LinearSolver;
+use crate::plugin::{MaterialBlock, PointResponse, Remesher, StressPointInput, TimeIntegrator, Tying};
 use crate::tensor::Tangent6;
 use nalgebra::{Matrix3, Vector3};
 
@@ -160,7 +160,11 @@ impl Simulation {
                 for (b, cells) in block_cells.iter().enumerate() {
                     let map: Vec<Option<usize>> = cells
                         .iter()
-                        .map(|&c| source[c].filter(|&old| self.block_cells_old_block(old) == Some(b)).map(|old| self.cell_slot[old]))
+                        .map(|&c| {
+                            source[c]
+                                .filter(|&old| self.block_cells_old_block(old) == Some(b))
+                                .map(|old| self.cell_slot[old])
+                        })
                         .collect();
                     self.blocks[b].remap(&map);
                 }
@@ -171,7 +175,8 @@ impl Simulation {
             tangent: Tangent6::zeros(),
             moduli: crate::plugin::Moduli { bulk: 1.0, shear: 1.0 },
         };
-        let input = StressPointInput { incremental_deformation_gradient: Matrix3::identity(), dt: 0.0, age_n: 0.0, age: 0.0 };
+        let input =
+            StressPointInput { incremental_deformation_gradient: Matrix3::identity(), dt: 0.0, age_n: 0.0, age: 0.0 };
         self.inputs = block_cells.iter().map(|c| vec![input; c.len()]).collect();
         self.responses = block_cells.iter().map(|c| vec![zero; c.len()]).collect();
         self.block_cells = block_cells;
@@ -185,10 +190,12 @@ impl Simulation {
 
     fn compute_scales(&self) -> Scales {
         let mesh = &self.model.mesh;
-        let (lo, hi) = mesh.nodes.iter().fold(
-            (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)),
-            |(lo, hi), x| (lo.inf(x), hi.sup(x)),
-        );
+        let (lo, hi) = mesh
+            .nodes
+            .iter()
+            .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), x| {
+                (lo.inf(x), hi.sup(x))
+            });
         let length = (hi - lo).norm().max(f64::MIN_POSITIVE);
         let shear = self
             .blocks
@@ -211,8 +218,9 @@ impl Simulation {
             for (k, &n) in mesh.cell(c).iter().enumerate() {
                 x[k] = mesh.nodes[n];
             }
-            let (gradients_n, measure) =
-                shape_gradients(dim, &x[..dim + 1]).filter(|(_, m)| *m > 0.0).ok_or_else(|| format!("cell {c} is inverted"))?;
+            let (gradients_n, measure) = shape_gradients(dim, &x[..dim + 1])
+                .filter(|(_, m)| *m > 0.0)
+                .ok_or_else(|| format!("cell {c} is inverted"))?;
             geometry.push(CellGeometry { gradients_n, reference_measure: measure / self.jacobian[c] });
         }
         self.geometry = geometry;
@@ -232,9 +240,18 @@ impl Simulation {
     }
 
     /// Total displacement prescribed at `t` for node `node` (`None` for a velocity condition).
-    pub(crate) fn prescribed_increment(&self, value: &Prescribed, node: usize, component: usize, t: f64, dt: f64) -> f64 {
+    pub(crate) fn prescribed_increment(
+        &self,
+        value: &Prescribed,
+        node: usize,
+        component: usize,
+        t: f64,
+        dt: f64,
+    ) -> f64 {
         match value {
-            Prescribed::Displacement { value, amplitude } => value * amplitude.at(t) - self.displacement[node][component],
+            Prescribed::Displacement { value, amplitude } => {
+                value * amplitude.at(t) - self.displacement[node][component]
+            }
             Prescribed::Velocity { value, amplitude } => value * amplitude.at(t) * dt,
             Prescribed::Field(f) => f(t, &self.initial_positions[node]) - self.displacement[node][component],
         }
@@ -265,9 +282,8 @@ impl Simulation {
 
     /// Number of equations of the current linear system (0 before the first step).
     pub fn n_equations(&self) -> usize {
-        self.system.as_ref().map_or_else(
-            || self.constrained_dofs().iter().filter(|c| !**c).count(),
-            |s| s.dofs.n_equations,
-        )
+        self.system
+            .as_ref()
+            .map_or_else(|| self.constrained_dofs().iter().filter(|c| !**c).count(), |s| s.dofs.n_equations)
     }
 }

@@ -1,4 +1,5 @@
-//! Run statistics: wall time per phase of the step, Newton and linear-solver counters.
+//! Run statistics: wall time per phase of the step, Newton and step counters. Output time is
+//! measured by the output writer, which is not part of the engine.
 
 use serde::Serialize;
 use std::time::Instant;
@@ -25,13 +26,11 @@ pub enum Phase {
     Solve,
     /// Commit the accepted step (move the nodes, store the state).
     Commit,
-    /// Write output files.
-    Output,
 }
 
 impl Phase {
     /// Every phase in step order.
-    pub const ALL: [Phase; 10] = [
+    pub const ALL: [Phase; 9] = [
         Phase::Age,
         Phase::Remesh,
         Phase::Tying,
@@ -41,7 +40,6 @@ impl Phase {
         Phase::Assemble,
         Phase::Solve,
         Phase::Commit,
-        Phase::Output,
     ];
 
     /// Snake-case name.
@@ -56,7 +54,6 @@ impl Phase {
             Phase::Assemble => "assemble",
             Phase::Solve => "solve",
             Phase::Commit => "commit",
-            Phase::Output => "output",
         }
     }
 }
@@ -64,7 +61,7 @@ impl Phase {
 /// Accumulated wall time per phase (seconds).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PhaseTimes {
-    seconds: [f64; 10],
+    seconds: [f64; 9],
 }
 
 impl PhaseTimes {

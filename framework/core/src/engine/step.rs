@@ -82,7 +82,14 @@ impl Simulation {
                     self.counters.steps += 1;
                     self.counters.max_newton_iterations =
                         self.counters.max_newton_iterations.max(iterations.len().saturating_sub(1));
-                    return Ok(StepReport { step: self.step, time: self.time, dt: h, cuts: attempts.len(), iterations, remesh });
+                    return Ok(StepReport {
+                        step: self.step,
+                        time: self.time,
+                        dt: h,
+                        cuts: attempts.len(),
+                        iterations,
+                        remesh,
+                    });
                 }
                 Err(failure) => {
                     self.plugins.integrator.reject();
@@ -235,7 +242,8 @@ impl Simulation {
             out
         };
         let flat = |v: &[Vector3<f64>]| -> Vec<f64> { v.iter().flat_map(|x| [x.x, x.y, x.z]).collect() };
-        let unflat = |v: Vec<f64>| -> Vec<Vector3<f64>> { v.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect() };
+        let unflat =
+            |v: Vec<f64>| -> Vec<Vector3<f64>> { v.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect() };
         self.velocity = pick(&self.velocity, dim);
         self.acceleration = pick(&self.acceleration, dim);
         self.pressure = pick(&self.pressure, 1);

@@ -38,7 +38,11 @@ impl LinearSystem {
         let n_local = per * npc;
         let cell_equations: Vec<Vec<Option<usize>>> = (0..mesh.n_cells())
             .map(|c| {
-                mesh.cell(c).iter().flat_map(|&n| (0..per).map(move |k| n * per + k)).map(|d| dofs.equation[d]).collect()
+                mesh.cell(c)
+                    .iter()
+                    .flat_map(|&n| (0..per).map(move |k| n * per + k))
+                    .map(|d| dofs.equation[d])
+                    .collect()
             })
             .collect();
         let pattern = SparsePattern::from_cell_equations(dofs.n_equations, cell_equations.iter().map(Vec::as_slice));

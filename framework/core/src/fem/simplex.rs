@@ -77,11 +77,7 @@ pub fn quality(dim: usize, cell: &[usize], x: &[Vector3<f64>]) -> f64 {
     }
     let l_rms = (sum_l2 / n_edges).sqrt();
     let v = signed_measure(dim, cell, x);
-    if dim == 2 {
-        v / (3f64.sqrt() / 4.0 * l_rms * l_rms)
-    } else {
-        v / (l_rms.powi(3) / (6.0 * 2f64.sqrt()))
-    }
+    if dim == 2 { v / (3f64.sqrt() / 4.0 * l_rms * l_rms) } else { v / (l_rms.powi(3) / (6.0 * 2f64.sqrt())) }
 }
 
 #[cfg(test)]
@@ -100,7 +96,10 @@ mod tests {
         ];
         let g = Vector3::new(0.7, -1.3, 2.1);
         for dim in [2usize, 3] {
-            let (grads, m) = shape_gradients(dim, &x[..dim + 1]).unwrap();
+            // A 2D cell lies in the plane z = 0.
+            let x: Vec<Vector3<f64>> =
+                x[..dim + 1].iter().map(|p| if dim == 2 { Vector3::new(p.x, p.y, 0.0) } else { *p }).collect();
+            let (grads, m) = shape_gradients(dim, &x).unwrap();
             assert!(m > 0.0);
             let mut rec = Vector3::zeros();
             let mut sum = Vector3::zeros();

@@ -104,7 +104,7 @@ impl Mesh {
             return Err(format!("mesh dimension must be 2 or 3, got {}", self.dim));
         }
         let npc = self.nodes_per_cell();
-        if self.cells.len() % npc != 0 {
+        if !self.cells.len().is_multiple_of(npc) {
             return Err("cell connectivity length is not a multiple of dim + 1".into());
         }
         if self.cell_block.len() != self.n_cells() {
@@ -124,7 +124,10 @@ impl Mesh {
         }
         for (name, set) in &self.facet_sets {
             if set.nodes_per_facet != self.dim {
-                return Err(format!("facet set `{name}` has {}-node facets in a {}D mesh", set.nodes_per_facet, self.dim));
+                return Err(format!(
+                    "facet set `{name}` has {}-node facets in a {}D mesh",
+                    set.nodes_per_facet, self.dim
+                ));
             }
         }
         Ok(())

@@ -38,6 +38,8 @@ pub struct Model {
     pub neumann: Vec<Neumann>,
     /// Gravitational acceleration when gravity is enabled (m/s²).
     pub gravity: Option<Vector3<f64>>,
+    /// Time amplitude of gravity (ramping the self-weight in quasi-static runs).
+    pub gravity_amplitude: Amplitude,
     /// Discretisation options.
     pub formulation: Formulation,
 }
@@ -52,16 +54,16 @@ impl Model {
             dirichlet: Vec::new(),
             neumann: Vec::new(),
             gravity: None,
+            gravity_amplitude: Amplitude::constant(),
             formulation: Formulation::default(),
         }
     }
 
     /// Fixes component `component` of the nodes of set `set` to the given prescribed value.
     pub fn prescribe(&mut self, set: &str, component: usize, value: Prescribed) -> Result<&mut Self, String> {
-        let nodes = self
-            .mesh
-            .named_nodes(set)
-            .ok_or_else(|| format!("no node or facet set `{set}`; the mesh has: {}", self.mesh.set_names().join(", ")))?;
+        let nodes = self.mesh.named_nodes(set).ok_or_else(|| {
+            format!("no node or facet set `{set}`; the mesh has: {}", self.mesh.set_names().join(", "))
+        })?;
         self.dirichlet.push(Dirichlet { set: set.into(), nodes, component, value });
         Ok(self)
     }

@@ -1,1 +1,18 @@
-//! Output.
+//! Output: VTK XML (`.vtu` + `.pvd`) series, the per-step history CSV and the JSON run summary.
+//! Every file but the append-only history is written atomically (temporary file + rename).
+
+mod atomic;
+mod fields;
+mod history;
+mod pvd;
+mod run_writer;
+mod summary;
+mod vtu;
+
+pub use atomic::write_atomic;
+pub use fields::step_fields;
+pub use history::History;
+pub use pvd::PvdSeries;
+pub use run_writer::RunWriter;
+pub use summary::{RunSummary, summarize};
+pub use vtu::{VtuData, VtuField, VtuMesh, encode_vtu, write_vtu};

@@ -78,6 +78,11 @@ pub trait MaterialLaw: Send + Sync + 'static {
     /// Internal variables of one stress point (`()` for a law without history).
     type State: Clone + Send + Sync + std::fmt::Debug;
 
+    /// Whether the law's properties evolve with age (needed by `effects.aging`).
+    const AGES: bool = false;
+    /// Whether the law flows viscoplastically (needed by `effects.viscoplasticity`).
+    const VISCOPLASTIC: bool = false;
+
     /// State of a freshly deposited, stress-free point.
     fn initial_state(&self) -> Self::State;
 
@@ -154,6 +159,8 @@ pub trait MaterialModel: Send + Sync {
     fn law_name(&self) -> &str;
     /// A block of `n` fresh stress points.
     fn new_block(&self, n: usize) -> Box<dyn MaterialBlock>;
+    /// `(ages, viscoplastic)`: which effects the law responds to.
+    fn effects(&self) -> (bool, bool);
 }
 
 /// A configured law with its name, shareable between blocks.
@@ -176,6 +183,9 @@ impl<L: MaterialLaw> MaterialModel for NamedLaw<L> {
             committed: vec![init.clone(); n],
             trial: vec![init; n],
         })
+    }
+    fn effects(&self) -> (bool, bool) {
+        (L::AGES, L::VISCOPLASTIC)
     }
 }
 
@@ -226,7 +236,8 @@ impl<L: MaterialLaw> MaterialBlock for LawBlock<L> {
     }
     fn remap(&mut self, source: &[Option<usize>]) {
         let fresh = self.law.initial_state();
-        self.committed = source.iter().map(|s| s.map_or_else(|| fresh.clone(), |i| self.committed[i].clone())).collect();
+        self.committed =
+            source.iter().map(|s| s.map_or_else(|| fresh.clone(), |i| self.committed[i].clone())).collect();
         self.trial = self.committed.clone();
     }
     fn state_fields(&self) -> &'static [StateField] {

@@ -13,9 +13,9 @@ pub use aging::{AgingLaw, NoAging};
 pub use integrator::TimeIntegrator;
 pub use linear_solver::{LinearSolver, LinearSolverStats};
 pub use material::{
-    LawBlock, MaterialBlock, MaterialFailure, MaterialLaw, MaterialModel, Moduli, NamedLaw, PointResponse,
-    StateField, StressPointInput, StressUpdate,
+    LawBlock, MaterialBlock, MaterialFailure, MaterialLaw, MaterialModel, Moduli, NamedLaw, PointResponse, StateField,
+    StressPointInput, StressUpdate,
 };
 pub use registry::{Factory, ParamSpec, Params, Plugin, PluginInfo, PluginKind, Registry};
-pub use remesher::{RemeshReport, Remesher, Remeshed};
+pub use remesher::{RemeshReport, Remeshed, Remesher};
 pub use tying::{LinearConstraints, TiedDof, Tying};

@@ -172,20 +172,23 @@ impl Params {
     }
 }
 
+/// A factory function: validated parameters → a configured plugin object.
+pub type FactoryFn<T> = Box<dyn Fn(&Params) -> Result<T, String> + Send + Sync>;
+
 /// Factory functions, one variant per extension point.
 pub enum Factory {
     /// Builds a configured material law.
-    Material(Box<dyn Fn(&Params) -> Result<Arc<dyn MaterialModel>, String> + Send + Sync>),
+    Material(FactoryFn<Arc<dyn MaterialModel>>),
     /// Builds an aging law.
-    Aging(Box<dyn Fn(&Params) -> Result<Arc<dyn AgingLaw>, String> + Send + Sync>),
+    Aging(FactoryFn<Arc<dyn AgingLaw>>),
     /// Builds a time integrator.
-    Integrator(Box<dyn Fn(&Params) -> Result<Box<dyn TimeIntegrator>, String> + Send + Sync>),
+    Integrator(FactoryFn<Box<dyn TimeIntegrator>>),
     /// Builds a linear solver.
-    LinearSolver(Box<dyn Fn(&Params) -> Result<Box<dyn LinearSolver>, String> + Send + Sync>),
+    LinearSolver(FactoryFn<Box<dyn LinearSolver>>),
     /// Builds a remesher.
-    Remesher(Box<dyn Fn(&Params) -> Result<Box<dyn Remesher>, String> + Send + Sync>),
+    Remesher(FactoryFn<Box<dyn Remesher>>),
     /// Builds a tying algorithm.
-    Tying(Box<dyn Fn(&Params) -> Result<Box<dyn Tying>, String> + Send + Sync>),
+    Tying(FactoryFn<Box<dyn Tying>>),
 }
 
 impl Factory {
@@ -255,7 +258,11 @@ impl PluginInfo {
                     let below = min.is_some_and(|lo| if *exclusive_min { v <= lo } else { v < lo });
                     let above = max.is_some_and(|hi| v > hi);
                     if !v.is_finite() || below || above {
-                        return Err(format!("`{path}` = {v} is out of range: must be {} ({})", spec.allowed(), spec.unit));
+                        return Err(format!(
+                            "`{path}` = {v} is out of range: must be {} ({})",
+                            spec.allowed(),
+                            spec.unit
+                        ));
                     }
                     params.numbers.insert(spec.name.into(), v);
                 }

@@ -1,1 +1,17 @@
-//! Scenes.
+//! Scenes: the TOML description of a run, its validation, and the plan it builds.
+//!
+//! A scene names the mesh, the materials of its blocks, boundary conditions and loads, the
+//! effects that run, the time integrator and span, the solver and the output. Unknown keys are
+//! rejected; every error names the file and the line/column or the key path, and what is allowed.
+
+mod build;
+mod load;
+mod overrides;
+mod plan;
+mod schema;
+
+pub use build::{BuiltScene, Probe, ProbeQuantity, build};
+pub use load::{SceneError, load_scene, parse_scene, scene_dir};
+pub use overrides::apply_override;
+pub use plan::plan;
+pub use schema::*;

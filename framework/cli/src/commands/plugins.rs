@@ -1,0 +1,37 @@
+//! `strata plugins [NAME]`: the registry and the parameter schemas.
+
+use crate::Failure;
+
+/// Lists every registered plugin, or prints the parameter table of `name`.
+pub fn plugins(name: Option<&str>) -> Result<(), Failure> {
+    let registry = strata_builtin::builtin_registry();
+    let Some(name) = name else {
+        println!("{:<14} {:<22} {:<16} description", "kind", "name", "group");
+        for (kind, info) in registry.list() {
+            let first = info.description.split(". ").next().unwrap_or("");
+            println!("{:<14} {:<22} {:<16} {first}", kind.to_string(), info.name, info.group);
+        }
+        return Ok(());
+    };
+    let matches: Vec<_> = registry.list().filter(|(_, i)| i.name == name).collect();
+    if matches.is_empty() {
+        let names: Vec<&str> = registry.list().map(|(_, i)| i.name).collect();
+        return Err(Failure {
+            status: 2,
+            message: format!("no plugin named `{name}`; available: {}", names.join(", ")),
+        });
+    }
+    for (kind, info) in matches {
+        println!("{} ({kind}, group {})", info.name, info.group);
+        println!("{}\n", info.description);
+        if info.params.is_empty() {
+            println!("no parameters");
+            continue;
+        }
+        println!("{:<16} {:<8} {:<22} {:<10} description", "parameter", "unit", "allowed", "default");
+        for p in &info.params {
+            println!("{:<16} {:<8} {:<22} {:<10} {}", p.name, p.unit, p.allowed(), p.default_text(), p.description);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,69 @@
+//! The fields written for one state of a simulation.
+
+use crate::engine::Simulation;
+use crate::tensor::von_mises;
+
+/// Named point and cell arrays of a state.
+pub struct StepFields {
+    /// `(name, components, values)` per node.
+    pub point: Vec<(String, usize, Vec<f64>)>,
+    /// `(name, components, values)` per cell.
+    pub cell: Vec<(String, usize, Vec<f64>)>,
+    /// Block index per cell.
+    pub block_id: Vec<i32>,
+}
+
+/// Displacement, velocity, pressure (nodal); Cauchy stress, von Mises stress, volume ratio `J` and
+/// the material laws' state fields (per cell; NaN in cells whose law has no such field).
+pub fn step_fields(sim: &Simulation) -> StepFields {
+    let mesh = &sim.model.mesh;
+    let dim = mesh.dim;
+    let n = mesh.n_nodes();
+    let displacement: Vec<f64> = sim.displacement.iter().flat_map(|u| [u.x, u.y, u.z]).collect();
+    let mut velocity = vec![0.0; 3 * n];
+    for node in 0..n {
+        for i in 0..dim {
+            velocity[3 * node + i] = sim.velocity[node * dim + i];
+        }
+    }
+    let sigma = sim.cauchy_stress();
+    let stress: Vec<f64> = sigma.iter().flat_map(|s| s.transpose().iter().copied().collect::<Vec<_>>()).collect();
+    let vm: Vec<f64> = sigma.iter().map(von_mises).collect();
+    let mut cell = vec![
+        ("cauchy_stress".to_string(), 9, stress),
+        ("von_mises".to_string(), 1, vm),
+        ("volume_ratio".to_string(), 1, sim.jacobian.clone()),
+    ];
+    let blocks = sim.material_blocks();
+    let mut names: Vec<(&'static str, usize)> = Vec::new();
+    for b in blocks {
+        for f in b.state_fields() {
+            if !names.iter().any(|(n, _)| *n == f.name) {
+                names.push((f.name, f.components));
+            }
+        }
+    }
+    for (name, comps) in names {
+        let mut values = vec![f64::NAN; comps * mesh.n_cells()];
+        for c in 0..mesh.n_cells() {
+            let block = &blocks[mesh.cell_block[c]];
+            let fields = block.state_fields();
+            let Some(k) = fields.iter().position(|f| f.name == name) else { continue };
+            let total: usize = fields.iter().map(|f| f.components).sum();
+            let offset: usize = fields[..k].iter().map(|f| f.components).sum();
+            let mut buf = vec![0.0; total];
+            block.write_state(sim.cell_slot(c), &mut buf);
+            values[c * comps..(c + 1) * comps].copy_from_slice(&buf[offset..offset + comps]);
+        }
+        cell.push((name.to_string(), comps, values));
+    }
+    StepFields {
+        point: vec![
+            ("displacement".into(), 3, displacement),
+            ("velocity".into(), 3, velocity),
+            ("pressure".into(), 1, sim.pressure.clone()),
+        ],
+        cell,
+        block_id: mesh.cell_block.iter().map(|&b| b as i32).collect(),
+    }
+}

@@ -1,0 +1,82 @@
+//! `summary.json`: what ran, how long each phase took, Newton and linear-solver statistics.
+
+use crate::engine::{RunCounters, Simulation};
+use crate::plugin::LinearSolverStats;
+use crate::scene::Effects;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The run summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// `completed` or `failed`.
+    pub status: String,
+    /// Diagnosis when the run failed.
+    pub failure: Option<String>,
+    /// Simulated time reached, s.
+    pub time_reached: f64,
+    /// Wall time of the whole run, s.
+    pub wall_seconds: f64,
+    /// Wall time per phase of the step, s.
+    pub phase_seconds: BTreeMap<String, f64>,
+    /// Step, cut and iteration counters.
+    pub counters: RunCounters,
+    /// Mean Newton iterations (linear solves) per accepted step.
+    pub newton_iterations_per_step: f64,
+    /// Mean wall time per accepted step, s.
+    pub seconds_per_step: f64,
+    /// Mean wall time of stress update + assembly + solve per Newton iteration, s.
+    pub seconds_per_newton_iteration: f64,
+    /// Linear-solver statistics.
+    pub linear_solver: LinearSolverStats,
+    /// Problem sizes.
+    pub sizes: BTreeMap<String, usize>,
+    /// Effects that ran.
+    pub effects: Effects,
+    /// Plugins used, by role.
+    pub plugins: BTreeMap<String, String>,
+}
+
+/// Summary of `sim` after `wall_seconds` of running, `output_seconds` of which went to writing
+/// files.
+pub fn summarize(
+    sim: &Simulation,
+    wall_seconds: f64,
+    output_seconds: f64,
+    effects: Effects,
+    plugins: &[(String, String)],
+    failure: Option<String>,
+) -> RunSummary {
+    use crate::engine::Phase;
+    let c = &sim.counters;
+    let t = &sim.phase_times;
+    let newton = t.get(Phase::StressUpdate) + t.get(Phase::Assemble) + t.get(Phase::Solve);
+    let mesh = &sim.model.mesh;
+    let sizes = BTreeMap::from([
+        ("nodes".to_string(), mesh.n_nodes()),
+        ("cells".to_string(), mesh.n_cells()),
+        ("unknowns".to_string(), mesh.n_nodes() * (mesh.dim + 1)),
+        ("equations".to_string(), sim.n_equations()),
+        ("dimension".to_string(), mesh.dim),
+    ]);
+    RunSummary {
+        status: if failure.is_some() { "failed" } else { "completed" }.into(),
+        failure,
+        time_reached: sim.time,
+        wall_seconds,
+        phase_seconds: t
+            .entries()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .chain([("output".to_string(), output_seconds)])
+            .collect(),
+        counters: c.clone(),
+        newton_iterations_per_step: c.newton_iterations as f64 / c.steps.max(1) as f64,
+        seconds_per_step: t.total() / c.steps.max(1) as f64,
+        seconds_per_newton_iteration: newton / c.newton_iterations.max(1) as f64,
+        linear_solver: sim.plugins.linear_solver.stats(),
+        sizes,
+        effects,
+        plugins: plugins.iter().cloned().collect(),
+    }
+}

@@ -1,0 +1,449 @@
+//! From a parsed scene to a model, its plugins and its run control, validating everything a run
+//! would need before anything runs.
+
+use super::load::SceneError;
+use super::schema::*;
+use crate::engine::{NewtonSettings, Plugins, RunControl};
+use crate::mesh::{Mesh, box_mesh, read_gmsh, rectangle_mesh};
+use crate::model::{Amplitude, Formulation, Model, Neumann, Prescribed};
+use crate::plugin::{PluginKind, Registry};
+use nalgebra::Vector3;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A probe resolved to a node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Probe {
+    /// Column name.
+    pub name: String,
+    /// What is read.
+    pub quantity: ProbeQuantity,
+    /// Node index.
+    pub node: usize,
+}
+
+/// What a probe reads at its node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ProbeQuantity {
+    /// A displacement component.
+    Displacement(usize),
+    /// A velocity component.
+    Velocity(usize),
+    /// The nodal pressure.
+    Pressure,
+}
+
+/// Everything a run needs, built from a scene.
+pub struct BuiltScene {
+    /// The problem.
+    pub model: Model,
+    /// The plugins.
+    pub plugins: Plugins,
+    /// Newton settings.
+    pub settings: NewtonSettings,
+    /// Time span and step.
+    pub control: RunControl,
+    /// Enabled effects.
+    pub effects: Effects,
+    /// Probes.
+    pub probes: Vec<Probe>,
+    /// VTU output interval in steps.
+    pub output_every: usize,
+    /// `(role, plugin name)` of every plugin in use, for the plan and the summary.
+    pub plugin_names: Vec<(String, String)>,
+}
+
+/// Builds the run of `scene` (read from `file`, relative paths resolved against `dir`).
+pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Result<BuiltScene, SceneError> {
+    let err = |m: String| SceneError::new(file, m);
+    let mesh = build_mesh(&scene.mesh, dir).map_err(err)?;
+    let dim = mesh.dim;
+    let mut plugin_names = Vec::new();
+
+    // Materials, one per block, every block covered exactly once.
+    let mut materials: Vec<Option<Arc<dyn crate::plugin::MaterialModel>>> = vec![None; mesh.block_names.len()];
+    let mut ages = false;
+    let mut flows = false;
+    for (name, spec) in &scene.materials {
+        let key = format!("materials.{name}");
+        let (info, _) = registry.get(PluginKind::Material, &spec.law).map_err(|e| err(format!("`{key}.law`: {e}")))?;
+        let params = info.validate(Some(&spec.parameters), &format!("{key}.parameters")).map_err(err)?;
+        let model = registry.material(&spec.law, &params).map_err(|e| err(format!("`{key}`: {e}")))?;
+        let (a, f) = model.effects();
+        ages |= a;
+        flows |= f;
+        if spec.blocks.is_empty() {
+            return Err(err(format!("`{key}.blocks` is empty; mesh blocks: {}", mesh.block_names.join(", "))));
+        }
+        for block in &spec.blocks {
+            let b = mesh.block_index(block).ok_or_else(|| {
+                err(format!("`{key}.blocks`: no block `{block}`; mesh blocks: {}", mesh.block_names.join(", ")))
+            })?;
+            if materials[b].is_some() {
+                return Err(err(format!("`{key}.blocks`: block `{block}` already has a material")));
+            }
+            materials[b] = Some(model.clone());
+        }
+        plugin_names.push((format!("material `{name}`"), spec.law.clone()));
+    }
+    let materials = materials
+        .into_iter()
+        .enumerate()
+        .map(|(b, m)| {
+            m.ok_or_else(|| err(format!("mesh block `{}` has no material (`materials.*.blocks`)", mesh.block_names[b])))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+
+    // Effects.
+    let fx = scene.effects;
+    if fx.aging && !ages {
+        return Err(err("`effects.aging` = true, but no material law of this scene ages".into()));
+    }
+    if fx.viscoplasticity && !flows {
+        return Err(err("`effects.viscoplasticity` = true, but no material law of this scene is viscoplastic".into()));
+    }
+    for (on, key) in [(fx.inlet, "inlet"), (fx.activation, "activation")] {
+        if on {
+            return Err(err(format!("`effects.{key}` is not available in this build of strata (allowed: false)")));
+        }
+    }
+    if !fx.gravity && (scene.gravity.acceleration.is_some() || scene.gravity.amplitude.is_some()) {
+        return Err(err("`[gravity]` is given but `effects.gravity` = false".into()));
+    }
+    let gravity_amplitude = amplitude(&scene.gravity.amplitude, "gravity").map_err(err)?;
+    let gravity = match (fx.gravity, &scene.gravity.acceleration) {
+        (false, Some(_)) => unreachable!("rejected above"),
+        (false, None) => None,
+        (true, None) => Some(if dim == 2 { Vector3::new(0.0, -9.81, 0.0) } else { Vector3::new(0.0, 0.0, -9.81) }),
+        (true, Some(g)) => Some(vector(g, dim, "gravity.acceleration").map_err(err)?),
+    };
+
+    // Time and integrator.
+    let t = &scene.time;
+    if !(t.end > 0.0 && t.end.is_finite()) {
+        return Err(err(format!("`time.end` = {} must be > 0 (s)", t.end)));
+    }
+    if !(t.dt > 0.0 && t.dt <= t.end) {
+        return Err(err(format!("`time.dt` = {} must be in (0, time.end = {}] (s)", t.dt, t.end)));
+    }
+    let (info, _) =
+        registry.get(PluginKind::Integrator, &t.integrator).map_err(|e| err(format!("`time.integrator`: {e}")))?;
+    let params = info.validate(Some(&t.parameters), "time.parameters").map_err(err)?;
+    let integrator = registry.integrator(&t.integrator, &params).map_err(err)?;
+    if integrator.has_inertia() != fx.inertia {
+        return Err(err(format!(
+            "`effects.inertia` = {} but integrator `{}` {} inertia",
+            fx.inertia,
+            t.integrator,
+            if integrator.has_inertia() { "has" } else { "has no" }
+        )));
+    }
+    plugin_names.push(("integrator".into(), t.integrator.clone()));
+
+    // Solver.
+    let s = &scene.solver;
+    let (info, _) =
+        registry.get(PluginKind::LinearSolver, &s.linear).map_err(|e| err(format!("`solver.linear`: {e}")))?;
+    let linear_solver = registry.linear_solver(&s.linear, &info.defaults().map_err(err)?).map_err(err)?;
+    plugin_names.push(("linear solver".into(), s.linear.clone()));
+    if !(s.relative_tolerance > 0.0 && s.relative_tolerance < 1.0) {
+        return Err(err(format!("`solver.relative_tolerance` = {} must be in (0, 1)", s.relative_tolerance)));
+    }
+    if !(s.absolute_tolerance > 0.0 && s.absolute_tolerance < 1.0) {
+        return Err(err(format!("`solver.absolute_tolerance` = {} must be in (0, 1)", s.absolute_tolerance)));
+    }
+    if s.max_iterations == 0 {
+        return Err(err("`solver.max_iterations` must be >= 1".into()));
+    }
+    if !(s.cut_factor > 0.0 && s.cut_factor < 1.0) {
+        return Err(err(format!("`solver.cut_factor` = {} must be in (0, 1)", s.cut_factor)));
+    }
+    let settings = NewtonSettings {
+        relative_tolerance: s.relative_tolerance,
+        absolute_tolerance: s.absolute_tolerance,
+        max_iterations: s.max_iterations,
+        max_cuts: s.max_cuts,
+        cut_factor: s.cut_factor,
+        ..NewtonSettings::default()
+    };
+
+    // Remeshing and tying: plugins from the registry, only when the effect is on.
+    let remesher = match (fx.remeshing, &scene.remeshing) {
+        (true, None) => return Err(err("`effects.remeshing` = true needs a `[remeshing]` table with `plugin`".into())),
+        (false, Some(_)) => return Err(err("`[remeshing]` is given but `effects.remeshing` = false".into())),
+        (false, None) => None,
+        (true, Some(p)) => {
+            let (info, _) =
+                registry.get(PluginKind::Remesher, &p.plugin).map_err(|e| err(format!("`remeshing.plugin`: {e}")))?;
+            let params = info.validate(Some(&p.parameters), "remeshing.parameters").map_err(err)?;
+            plugin_names.push(("remesher".into(), p.plugin.clone()));
+            Some(registry.remesher(&p.plugin, &params).map_err(err)?)
+        }
+    };
+    let tying = match (fx.tying, &scene.tying) {
+        (true, None) => return Err(err("`effects.tying` = true needs a `[tying]` table with `plugin`".into())),
+        (false, Some(_)) => return Err(err("`[tying]` is given but `effects.tying` = false".into())),
+        (false, None) => None,
+        (true, Some(p)) => {
+            let (info, _) =
+                registry.get(PluginKind::Tying, &p.plugin).map_err(|e| err(format!("`tying.plugin`: {e}")))?;
+            let params = info.validate(Some(&p.parameters), "tying.parameters").map_err(err)?;
+            plugin_names.push(("tying".into(), p.plugin.clone()));
+            Some(registry.tying(&p.plugin, &params).map_err(err)?)
+        }
+    };
+
+    // Formulation.
+    if scene.formulation.gradient != "cell" {
+        return Err(err(format!(
+            "`formulation.gradient` = \"{}\" is not available (allowed: \"cell\")",
+            scene.formulation.gradient
+        )));
+    }
+
+    let mut model = Model::new(mesh, materials[0].clone());
+    model.materials = materials;
+    model.gravity = gravity;
+    model.gravity_amplitude = gravity_amplitude;
+    model.formulation = Formulation { pressure_stabilization: scene.formulation.pressure_stabilization };
+    for (i, b) in scene.boundary.iter().enumerate() {
+        add_boundary(&mut model, b, &format!("boundary[{i}]")).map_err(err)?;
+    }
+    for (i, l) in scene.loads.iter().enumerate() {
+        add_load(&mut model, l, &format!("loads[{i}]")).map_err(err)?;
+    }
+    let probes = scene
+        .probes
+        .iter()
+        .enumerate()
+        .map(|(i, p)| build_probe(&model.mesh, p, &format!("probes[{i}]")))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(err)?;
+
+    Ok(BuiltScene {
+        model,
+        plugins: Plugins { integrator, linear_solver, remesher, tying },
+        settings,
+        control: RunControl { end_time: t.end, dt: t.dt },
+        effects: fx,
+        probes,
+        output_every: scene.output.every,
+        plugin_names,
+    })
+}
+
+/// Origin, edge lengths and divisions of a generated grid.
+type GridSpec = (Vec<f64>, Vec<f64>, Vec<usize>);
+
+fn build_mesh(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
+    let need_generated = |n: usize| -> Result<GridSpec, String> {
+        if spec.file.is_some() {
+            return Err(format!("`mesh.file` is only allowed with generator = \"gmsh\", not \"{}\"", spec.generator));
+        }
+        let size = spec.size.clone().ok_or(format!("`mesh.size` ({n} edge lengths, m) is required"))?;
+        let divisions = spec.divisions.clone().ok_or(format!("`mesh.divisions` ({n} counts) is required"))?;
+        let origin = spec.origin.clone().unwrap_or(vec![0.0; n]);
+        if size.len() != n || divisions.len() != n || origin.len() != n {
+            return Err(format!(
+                "`mesh.size`, `mesh.divisions` and `mesh.origin` need {n} entries each for a {}",
+                spec.generator
+            ));
+        }
+        if size.iter().any(|s| !(*s > 0.0 && s.is_finite())) {
+            return Err(format!("`mesh.size` = {size:?}: every edge length must be > 0 (m)"));
+        }
+        if divisions.contains(&0) {
+            return Err(format!("`mesh.divisions` = {divisions:?}: every count must be >= 1"));
+        }
+        Ok((origin, size, divisions))
+    };
+    match spec.generator.as_str() {
+        "rectangle" => {
+            let (o, s, d) = need_generated(2)?;
+            Ok(rectangle_mesh([o[0], o[1]], [s[0], s[1]], [d[0], d[1]]))
+        }
+        "box" => {
+            let (o, s, d) = need_generated(3)?;
+            Ok(box_mesh([o[0], o[1], o[2]], [s[0], s[1], s[2]], [d[0], d[1], d[2]]))
+        }
+        "gmsh" => {
+            if spec.size.is_some() || spec.divisions.is_some() || spec.origin.is_some() {
+                return Err("`mesh.size`/`divisions`/`origin` are not allowed with generator = \"gmsh\"".into());
+            }
+            let file = spec.file.as_ref().ok_or("`mesh.file` (path of a .msh 4.1 ASCII file) is required")?;
+            let mesh = read_gmsh(&dir.join(file)).map_err(|e| format!("`mesh.file`: {e}"))?;
+            mesh.validate().map_err(|e| format!("`mesh.file` {file}: {e}"))?;
+            Ok(mesh)
+        }
+        other => Err(format!("`mesh.generator` = \"{other}\" is not allowed: one of rectangle, box, gmsh")),
+    }
+}
+
+fn vector(v: &[f64], dim: usize, key: &str) -> Result<Vector3<f64>, String> {
+    if v.len() != dim || v.iter().any(|x| !x.is_finite()) {
+        return Err(format!("`{key}` needs {dim} finite components, got {v:?}"));
+    }
+    let mut out = Vector3::zeros();
+    for i in 0..dim {
+        out[i] = v[i];
+    }
+    Ok(out)
+}
+
+fn component(name: &str, dim: usize, key: &str) -> Result<usize, String> {
+    let c = match name {
+        "x" => 0,
+        "y" => 1,
+        "z" => 2,
+        _ => usize::MAX,
+    };
+    if c >= dim {
+        let allowed = if dim == 2 { "x, y" } else { "x, y, z" };
+        return Err(format!("`{key}`: component \"{name}\" is not allowed in {dim}D (one of {allowed})"));
+    }
+    Ok(c)
+}
+
+fn amplitude(a: &Option<Vec<[f64; 2]>>, key: &str) -> Result<Amplitude, String> {
+    match a {
+        None => Ok(Amplitude::constant()),
+        Some(points) => Amplitude::table(points.iter().map(|p| (p[0], p[1])).collect())
+            .map_err(|e| format!("`{key}.amplitude`: {e}")),
+    }
+}
+
+fn add_boundary(model: &mut Model, b: &BoundarySpec, key: &str) -> Result<(), String> {
+    let dim = model.mesh.dim;
+    let nodes = model.mesh.named_nodes(&b.set).ok_or_else(|| {
+        format!("`{key}.set`: no node or facet set `{}`; the mesh has: {}", b.set, model.mesh.set_names().join(", "))
+    })?;
+    let amp = amplitude(&b.amplitude, key)?;
+    let components: Vec<usize> = match &b.components {
+        Some(c) => c.iter().map(|n| component(n, dim, &format!("{key}.components"))).collect::<Result<_, _>>()?,
+        None => Vec::new(),
+    };
+    let mut push = |component: usize, value: Prescribed| {
+        model.dirichlet.push(crate::model::Dirichlet { set: b.set.clone(), nodes: nodes.clone(), component, value });
+    };
+    match b.kind.as_str() {
+        "fixed" => {
+            if b.components.is_some() || b.value.is_some() {
+                return Err(format!(
+                    "`{key}`: type \"fixed\" takes no `components` or `value` (all components are zero)"
+                ));
+            }
+            for c in 0..dim {
+                push(c, Prescribed::Displacement { value: 0.0, amplitude: amp.clone() });
+            }
+        }
+        "roller" => {
+            if b.value.is_some() {
+                return Err(format!("`{key}`: type \"roller\" takes no `value`"));
+            }
+            let normal = match components.as_slice() {
+                [c] => *c,
+                [] => plane_normal(&model.mesh, &b.set).ok_or(format!(
+                    "`{key}`: set `{}` is not an axis-aligned plane; give `components = [\"x\"]` (the normal)",
+                    b.set
+                ))?,
+                _ => return Err(format!("`{key}.components`: a roller fixes exactly one (normal) component")),
+            };
+            push(normal, Prescribed::Displacement { value: 0.0, amplitude: Amplitude::constant() });
+        }
+        kind @ ("displacement" | "velocity") => {
+            let values = b.value.as_ref().ok_or(format!("`{key}.value` is required for type \"{kind}\""))?;
+            if components.is_empty() || values.len() != components.len() {
+                return Err(format!("`{key}`: `components` and `value` need the same, non-zero number of entries"));
+            }
+            for (c, v) in components.iter().zip(values) {
+                let p = if kind == "velocity" {
+                    Prescribed::Velocity { value: *v, amplitude: amp.clone() }
+                } else {
+                    Prescribed::Displacement { value: *v, amplitude: amp.clone() }
+                };
+                push(*c, p);
+            }
+        }
+        other => {
+            return Err(format!(
+                "`{key}.type` = \"{other}\" is not allowed: one of fixed, roller, displacement, velocity"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The axis along which all nodes of a set share their coordinate, if any.
+fn plane_normal(mesh: &Mesh, set: &str) -> Option<usize> {
+    let nodes = mesh.named_nodes(set)?;
+    let first = mesh.nodes[*nodes.first()?];
+    let scale = mesh.nodes.iter().map(|x| x.amax()).fold(1e-300, f64::max);
+    (0..mesh.dim).find(|&axis| nodes.iter().all(|&n| (mesh.nodes[n][axis] - first[axis]).abs() <= 1e-10 * scale))
+}
+
+fn add_load(model: &mut Model, l: &LoadSpec, key: &str) -> Result<(), String> {
+    let dim = model.mesh.dim;
+    let facets = model.mesh.facet_sets.get(&l.set).cloned().ok_or_else(|| {
+        let names: Vec<&String> = model.mesh.facet_sets.keys().collect();
+        format!("`{key}.set`: no facet set `{}`; facet sets: {names:?}", l.set)
+    })?;
+    let amp = amplitude(&l.amplitude, key)?;
+    match l.kind.as_str() {
+        "traction" => {
+            let v: Vec<f64> = match &l.value {
+                toml::Value::Array(a) => {
+                    a.iter().map(|x| x.as_float().or(x.as_integer().map(|i| i as f64))).collect::<Option<_>>()
+                }
+                _ => None,
+            }
+            .ok_or(format!("`{key}.value`: a traction is a vector of {dim} numbers (Pa)"))?;
+            let value = vector(&v, dim, &format!("{key}.value"))?;
+            let initial_measure = (0..facets.len())
+                .map(|f| {
+                    let n = crate::mesh::facet_normal(dim, facets.facet(f), &model.mesh.nodes).norm();
+                    if dim == 2 { n } else { 0.5 * n }
+                })
+                .collect();
+            model.neumann.push(Neumann::Traction {
+                set: l.set.clone(),
+                facets,
+                initial_measure,
+                value,
+                amplitude: amp,
+            });
+        }
+        "pressure" => {
+            let value = l
+                .value
+                .as_float()
+                .or(l.value.as_integer().map(|i| i as f64))
+                .ok_or(format!("`{key}.value`: a pressure is one number (Pa)"))?;
+            model.neumann.push(Neumann::Pressure { set: l.set.clone(), facets, value, amplitude: amp });
+        }
+        other => return Err(format!("`{key}.type` = \"{other}\" is not allowed: one of traction, pressure")),
+    }
+    Ok(())
+}
+
+fn build_probe(mesh: &Mesh, p: &ProbeSpec, key: &str) -> Result<Probe, String> {
+    let dim = mesh.dim;
+    let point = vector(&p.point, dim, &format!("{key}.point"))?;
+    let node = (0..mesh.n_nodes())
+        .min_by(|&a, &b| (mesh.nodes[a] - point).norm().total_cmp(&(mesh.nodes[b] - point).norm()))
+        .expect("mesh has nodes");
+    let comp = || -> Result<usize, String> {
+        let c = p.component.as_deref().ok_or(format!("`{key}.component` is required for {}", p.quantity))?;
+        component(c, dim, &format!("{key}.component"))
+    };
+    let quantity = match p.quantity.as_str() {
+        "displacement" => ProbeQuantity::Displacement(comp()?),
+        "velocity" => ProbeQuantity::Velocity(comp()?),
+        "pressure" => ProbeQuantity::Pressure,
+        other => {
+            return Err(format!(
+                "`{key}.quantity` = \"{other}\" is not allowed: one of displacement, velocity, pressure"
+            ));
+        }
+    };
+    Ok(Probe { name: p.name.clone(), quantity, node })
+}

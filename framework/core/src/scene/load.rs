@@ -1,0 +1,63 @@
+//! Reading a scene file: TOML parse, `--set` overrides, deserialisation with key paths.
+
+use super::Scene;
+use super::overrides::apply_override;
+use std::path::{Path, PathBuf};
+
+/// An invalid scene: the file, and a message naming the line/column or key path and what is
+/// allowed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// The scene file (or `<override>` for a bad `--set`).
+    pub file: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl std::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.file, self.message)
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+impl SceneError {
+    /// An error about `file`.
+    pub fn new(file: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { file: file.into(), message: message.into() }
+    }
+}
+
+/// Reads and parses a scene file, applying `KEY=VALUE` overrides (dotted key paths).
+pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, format!("cannot read: {e}")))?;
+    parse_scene(&text, &file, overrides)
+}
+
+/// Parses scene text. Without overrides, errors carry the line and column of the offending
+/// key; with overrides, the document is edited as a table first and errors carry the key path.
+pub fn parse_scene(text: &str, file: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    if overrides.is_empty() {
+        let de = toml::Deserializer::parse(text).map_err(|e| SceneError::new(file, e.to_string()))?;
+        return serde_path_to_error::deserialize(de).map_err(|e| describe(file, &e));
+    }
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| SceneError::new(file, e.to_string()))?;
+    for o in overrides {
+        apply_override(&mut table, o).map_err(|m| SceneError::new(format!("--set {o}"), m))?;
+    }
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| describe(file, &e))
+}
+
+fn describe<E: std::fmt::Display>(file: &str, e: &serde_path_to_error::Error<E>) -> SceneError {
+    let path = e.path().to_string();
+    let inner = e.inner().to_string();
+    let message = if path.is_empty() || path == "." { inner } else { format!("at key `{path}`: {inner}") };
+    SceneError::new(file, message)
+}
+
+/// Directory that relative paths in a scene are resolved against.
+pub fn scene_dir(path: &Path) -> PathBuf {
+    path.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}

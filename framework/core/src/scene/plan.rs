@@ -1,0 +1,104 @@
+//! The plan of a run: which plugins run at which point of a step, and the problem sizes.
+
+use super::build::BuiltScene;
+use std::fmt::Write;
+
+/// Human-readable plan printed by `strata check`.
+pub fn plan(built: &BuiltScene) -> String {
+    let mesh = &built.model.mesh;
+    let fx = &built.effects;
+    let name = |role: &str| {
+        built.plugin_names.iter().find(|(r, _)| r == role).map_or_else(|| "-".to_string(), |(_, n)| n.clone())
+    };
+    let constrained: usize = {
+        let mut flags = vec![false; mesh.n_nodes() * (mesh.dim + 1)];
+        for d in &built.model.dirichlet {
+            for &n in &d.nodes {
+                flags[n * (mesh.dim + 1) + d.component] = true;
+            }
+        }
+        flags.iter().filter(|f| **f).count()
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "sizes: {}D, {} nodes, {} cells, {} blocks",
+        mesh.dim,
+        mesh.n_nodes(),
+        mesh.n_cells(),
+        mesh.block_names.len()
+    );
+    let _ = writeln!(
+        s,
+        "unknowns: {} ({} per node: {} displacements + pressure), {} prescribed, {} equations",
+        mesh.n_nodes() * (mesh.dim + 1),
+        mesh.dim + 1,
+        mesh.dim,
+        constrained,
+        mesh.n_nodes() * (mesh.dim + 1) - constrained
+    );
+    let _ = writeln!(
+        s,
+        "time: 0 → {} s, dt = {} s ({} steps nominal)",
+        built.control.end_time,
+        built.control.dt,
+        (built.control.end_time / built.control.dt).ceil()
+    );
+    let _ = writeln!(s, "materials:");
+    for (role, law) in built.plugin_names.iter().filter(|(r, _)| r.starts_with("material")) {
+        let _ = writeln!(s, "  {role}: {law}");
+    }
+    let on = |b: bool| if b { "on" } else { "off" };
+    let _ = writeln!(
+        s,
+        "effects: inertia {}, gravity {}, aging {}, viscoplasticity {}, remeshing {}, tying {}, inlet {}, activation {}",
+        on(fx.inertia),
+        on(fx.gravity),
+        on(fx.aging),
+        on(fx.viscoplasticity),
+        on(fx.remeshing),
+        on(fx.tying),
+        on(fx.inlet),
+        on(fx.activation)
+    );
+    let _ = writeln!(s, "step sequence:");
+    let mut k = 1;
+    let mut line = |text: String| {
+        let _ = writeln!(s, "  {k}. {text}");
+        k += 1;
+    };
+    if fx.aging {
+        line("age material points".into());
+    }
+    if fx.remeshing {
+        line(format!("remesh if due: {}", name("remesher")));
+    }
+    if fx.tying {
+        line(format!("build tying constraint: {}", name("tying")));
+    }
+    line(format!(
+        "predict: {} (+ Dirichlet increments of {} conditions)",
+        name("integrator"),
+        built.model.dirichlet.len()
+    ));
+    line(format!(
+        "Newton (rtol {:e}, cap {}): stress update → assemble (mixed u–p, {}{}{}) → solve: {}",
+        built.settings.relative_tolerance,
+        built.settings.max_iterations,
+        if built.model.formulation.pressure_stabilization { "pressure-projection stabilised" } else { "unstabilised" },
+        if fx.gravity { ", gravity" } else { "" },
+        if fx.inertia { ", lumped inertia" } else { "" },
+        name("linear solver")
+    ));
+    line(format!(
+        "on failure: cut dt × {} and retry (at most {} cuts)",
+        built.settings.cut_factor, built.settings.max_cuts
+    ));
+    line(format!(
+        "commit; output every {} step(s); {} probe(s), {} surface load(s)",
+        built.output_every,
+        built.probes.len(),
+        built.model.neumann.len()
+    ));
+    s
+}

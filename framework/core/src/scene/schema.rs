@@ -1,0 +1,295 @@
+//! The scene file format (serde types). Every table rejects unknown keys.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A whole scene.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Free-text title.
+    #[serde(default)]
+    pub title: String,
+    /// The domain.
+    pub mesh: MeshSpec,
+    /// Materials by name.
+    pub materials: BTreeMap<String, MaterialSpec>,
+    /// Which physical effects run.
+    #[serde(default)]
+    pub effects: Effects,
+    /// Gravity settings (used when `effects.gravity`).
+    #[serde(default)]
+    pub gravity: GravitySpec,
+    /// Dirichlet conditions.
+    #[serde(default)]
+    pub boundary: Vec<BoundarySpec>,
+    /// Surface loads.
+    #[serde(default)]
+    pub loads: Vec<LoadSpec>,
+    /// Time span, step and integrator.
+    pub time: TimeSpec,
+    /// Nonlinear and linear solver settings.
+    #[serde(default)]
+    pub solver: SolverSpec,
+    /// Discretisation options.
+    #[serde(default)]
+    pub formulation: FormulationSpec,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Quantities recorded in `history.csv` at every step.
+    #[serde(default)]
+    pub probes: Vec<ProbeSpec>,
+    /// The remesher (used when `effects.remeshing`).
+    pub remeshing: Option<PluginSpec>,
+    /// The tying algorithm (used when `effects.tying`).
+    pub tying: Option<PluginSpec>,
+}
+
+/// How the mesh is made.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// `rectangle` (2D), `box` (3D) or `gmsh` (a `.msh` 4.1 ASCII file).
+    pub generator: String,
+    /// Lower corner of a generated rectangle/box (default: the origin).
+    pub origin: Option<Vec<f64>>,
+    /// Edge lengths of a generated rectangle/box, m.
+    pub size: Option<Vec<f64>>,
+    /// Number of divisions per direction of a generated rectangle/box.
+    pub divisions: Option<Vec<usize>>,
+    /// Path of a Gmsh file, relative to the scene file.
+    pub file: Option<String>,
+}
+
+/// One material and where it applies.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Registry name of the material law.
+    pub law: String,
+    /// Mesh blocks made of this material.
+    pub blocks: Vec<String>,
+    /// Parameters, validated against the law's schema.
+    #[serde(default)]
+    pub parameters: toml::Table,
+}
+
+/// The physical effects of a scene. The engine builds only what is enabled.
+#[derive(Debug, Clone, Copy, Default, Deserialize, serde::Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Effects {
+    /// Inertia (needs a dynamic integrator such as `alpha_bossak`).
+    #[serde(default)]
+    pub inertia: bool,
+    /// Self-weight.
+    #[serde(default)]
+    pub gravity: bool,
+    /// Evolution of properties with age.
+    #[serde(default)]
+    pub aging: bool,
+    /// Viscoplastic flow.
+    #[serde(default)]
+    pub viscoplasticity: bool,
+    /// PFEM remeshing (needs `[remeshing]`).
+    #[serde(default)]
+    pub remeshing: bool,
+    /// Tying of non-matching meshes (needs `[tying]`).
+    #[serde(default)]
+    pub tying: bool,
+    /// Extrusion through an inlet.
+    #[serde(default)]
+    pub inlet: bool,
+    /// Element activation along the nozzle path.
+    #[serde(default)]
+    pub activation: bool,
+}
+
+/// Gravity.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GravitySpec {
+    /// Gravitational acceleration vector, m/s² (default: 9.81 m/s² along -y in 2D, -z in 3D).
+    pub acceleration: Option<Vec<f64>>,
+    /// Time amplitude `[[t, s], ...]` of gravity (default: constant 1).
+    pub amplitude: Option<Vec<[f64; 2]>>,
+}
+
+/// A Dirichlet condition.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySpec {
+    /// Node or facet set.
+    pub set: String,
+    /// `fixed` (all components zero), `roller` (zero normal component; `components` names it, or
+    /// it is taken from the set's plane), `displacement` or `velocity` (prescribed `value`s).
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Components (`x`, `y`, `z`) for `roller`, `displacement`, `velocity`.
+    pub components: Option<Vec<String>>,
+    /// One value per component (m or m/s).
+    pub value: Option<Vec<f64>>,
+    /// Time amplitude `[[t, s], ...]` scaling the values (default: constant 1).
+    pub amplitude: Option<Vec<[f64; 2]>>,
+}
+
+/// A surface load.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    /// Facet set.
+    pub set: String,
+    /// `traction` (vector, Pa, per initial area, fixed direction) or `pressure` (scalar, Pa,
+    /// normal to the current surface, positive into the body).
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Traction vector or pressure value.
+    pub value: toml::Value,
+    /// Time amplitude `[[t, s], ...]` (default: constant 1).
+    pub amplitude: Option<Vec<[f64; 2]>>,
+}
+
+/// Time span, step and integrator.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// End time, s.
+    pub end: f64,
+    /// Nominal step, s.
+    pub dt: f64,
+    /// Registry name of the integrator (default `quasi_static`).
+    #[serde(default = "default_integrator")]
+    pub integrator: String,
+    /// Integrator parameters.
+    #[serde(default)]
+    pub parameters: toml::Table,
+}
+
+fn default_integrator() -> String {
+    "quasi_static".into()
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Registry name of the linear solver.
+    #[serde(default = "default_linear")]
+    pub linear: String,
+    /// Relative tolerance of residual and increment norms.
+    #[serde(default = "default_rtol")]
+    pub relative_tolerance: f64,
+    /// Absolute floors relative to the model scales.
+    #[serde(default = "default_atol")]
+    pub absolute_tolerance: f64,
+    /// Newton iteration cap.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: usize,
+    /// Consecutive step cuts before the run stops.
+    #[serde(default = "default_max_cuts")]
+    pub max_cuts: usize,
+    /// Step factor of a cut.
+    #[serde(default = "default_cut_factor")]
+    pub cut_factor: f64,
+}
+
+fn default_linear() -> String {
+    "faer_lu".into()
+}
+fn default_rtol() -> f64 {
+    1e-8
+}
+fn default_atol() -> f64 {
+    1e-12
+}
+fn default_max_iterations() -> usize {
+    25
+}
+fn default_max_cuts() -> usize {
+    6
+}
+fn default_cut_factor() -> f64 {
+    0.5
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        Self {
+            linear: default_linear(),
+            relative_tolerance: default_rtol(),
+            absolute_tolerance: default_atol(),
+            max_iterations: default_max_iterations(),
+            max_cuts: default_max_cuts(),
+            cut_factor: default_cut_factor(),
+        }
+    }
+}
+
+/// Discretisation options.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormulationSpec {
+    /// Gradient choice: `cell` (one gradient per cell; the smoothed variant is a later issue).
+    #[serde(default = "default_gradient")]
+    pub gradient: String,
+    /// Polynomial pressure projection stabilisation.
+    #[serde(default = "default_true")]
+    pub pressure_stabilization: bool,
+}
+
+fn default_gradient() -> String {
+    "cell".into()
+}
+fn default_true() -> bool {
+    true
+}
+
+impl Default for FormulationSpec {
+    fn default() -> Self {
+        Self { gradient: default_gradient(), pressure_stabilization: true }
+    }
+}
+
+/// Output settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Write a VTU file every this many steps (0: only the initial and final states).
+    #[serde(default = "default_every")]
+    pub every: usize,
+}
+
+fn default_every() -> usize {
+    1
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self { every: 1 }
+    }
+}
+
+/// A quantity recorded at every step.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Column name in `history.csv`.
+    pub name: String,
+    /// `displacement`, `velocity` or `pressure`.
+    pub quantity: String,
+    /// Component (`x`, `y`, `z`) of a vector quantity.
+    pub component: Option<String>,
+    /// Point in the initial configuration; the probe reads the nearest node.
+    pub point: Vec<f64>,
+}
+
+/// A plugin chosen by name, with parameters.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PluginSpec {
+    /// Registry name.
+    pub plugin: String,
+    /// Parameters, validated against the plugin's schema.
+    #[serde(default)]
+    pub parameters: toml::Table,
+}
