@@ -40,6 +40,74 @@ pub fn dynamic(model: Model, alpha: f64) -> Simulation {
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 
+/// Deterministic pseudo-random numbers in [-1, 1] (a linear congruential generator), so that
+/// "irregular" test meshes are the same on every run.
+pub fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+/// Moves every node that is on no facet set by up to `fraction × h` in each direction (an
+/// irregular mesh with the same boundary); `h` is the smallest edge length of the input.
+pub fn perturb_interior(mesh: &mut strata::mesh::Mesh, fraction: f64, seed: u64) {
+    let mut on_boundary = vec![false; mesh.n_nodes()];
+    for set in mesh.facet_sets.values() {
+        for n in set.nodes() {
+            on_boundary[n] = true;
+        }
+    }
+    let mut h = f64::INFINITY;
+    for c in 0..mesh.n_cells() {
+        let cell = mesh.cell(c);
+        for i in 0..cell.len() {
+            for j in i + 1..cell.len() {
+                h = h.min((mesh.nodes[cell[i]] - mesh.nodes[cell[j]]).norm());
+            }
+        }
+    }
+    let mut seed = seed;
+    for n in 0..mesh.n_nodes() {
+        if !on_boundary[n] {
+            for i in 0..mesh.dim {
+                mesh.nodes[n][i] += fraction * h * lcg(&mut seed);
+            }
+        }
+    }
+    mesh.validate().expect("perturbation keeps the cells valid");
+}
+
+/// Nodes on any facet set.
+pub fn boundary_nodes(mesh: &strata::mesh::Mesh) -> Vec<usize> {
+    let mut nodes: Vec<usize> = mesh.facet_sets.values().flat_map(|s| s.nodes()).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    nodes
+}
+
+/// Prescribes every displacement component of `nodes` as `u(t, X)` (a closure per component).
+pub fn prescribe_field(
+    model: &mut Model,
+    nodes: &[usize],
+    field: impl Fn(f64, &Vector3<f64>) -> Vector3<f64> + Send + Sync + Clone + 'static,
+) {
+    for c in 0..model.mesh.dim {
+        let f = field.clone();
+        model.dirichlet.push(strata::model::Dirichlet {
+            set: "prescribed".into(),
+            nodes: nodes.to_vec(),
+            component: c,
+            value: strata::model::Prescribed::Field(Arc::new(move |t, x| f(t, x)[c])),
+        });
+    }
+}
+
+/// Cauchy stress of the homogeneous deformation `F` for the log-strain law: `σ = τ(F Fᵀ) / det F`.
+pub fn homogeneous_cauchy(law: &LogStrainElastic, f: &nalgebra::Matrix3<f64>) -> nalgebra::Matrix3<f64> {
+    use strata::plugin::{MaterialLaw, StressPointInput};
+    let input = StressPointInput { incremental_deformation_gradient: *f, dt: 1.0, age_n: 0.0, age: 1.0 };
+    law.update(&input, &nalgebra::Matrix3::identity(), false).expect("valid F").kirchhoff_stress / f.determinant()
+}
+
 /// Gauss–Legendre points and weights on [0, 1] (4 points: exact for degree 7).
 const GAUSS4: [(f64, f64); 4] = [
     (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),

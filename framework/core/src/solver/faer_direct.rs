@@ -4,6 +4,11 @@
 //! point) and, with follower loads or non-associative flow, unsymmetric. The symbolic analysis
 //! (fill-reducing ordering and elimination structure) is computed once per pattern and shared
 //! by every numeric factorization on that pattern.
+//!
+//! Partial pivoting does not stop on a singular matrix (a rigid-body mode left free by the
+//! boundary conditions gives a tiny pivot and a huge but finite solution), so every solve checks
+//! its residual `|A x - b| ≤ 1e-6 |b|` (one sparse product, cheap next to the factorization) and
+//! reports a singular matrix otherwise.
 
 use crate::plugin::linear_solver::{LinearSolver, LinearSolverStats};
 use crate::solver::SparsePattern;
@@ -18,8 +23,13 @@ pub struct FaerLu {
     structure: Option<SymbolicSparseColMat<usize>>,
     symbolic: Option<SymbolicLu<usize>>,
     factor: Option<Lu<usize, f64>>,
+    pattern: Option<SparsePattern>,
+    values: Vec<f64>,
     stats: LinearSolverStats,
 }
+
+/// Largest relative residual `|A x - b| / |b|` accepted from a solve.
+const SOLVE_RESIDUAL_LIMIT: f64 = 1e-6;
 
 impl FaerLu {
     /// A solver with no analysis yet.
@@ -46,6 +56,7 @@ impl LinearSolver for FaerLu {
             SymbolicLu::try_new(structure.as_ref()).map_err(|e| format!("symbolic LU analysis failed: {e:?}"))?;
         self.structure = Some(structure);
         self.symbolic = Some(symbolic);
+        self.pattern = Some(pattern.clone());
         self.factor = None;
         self.stats.symbolic_factorizations += 1;
         self.stats.symbolic_seconds += start.elapsed().as_secs_f64();
@@ -64,6 +75,8 @@ impl LinearSolver for FaerLu {
         let lu = Lu::try_new_with_symbolic(symbolic.clone(), matrix)
             .map_err(|e| format!("numeric LU factorization failed (singular matrix?): {e:?}"))?;
         self.factor = Some(lu);
+        self.values.clear();
+        self.values.extend_from_slice(values);
         self.stats.numeric_factorizations += 1;
         self.stats.numeric_seconds += start.elapsed().as_secs_f64();
         Ok(())
@@ -75,12 +88,21 @@ impl LinearSolver for FaerLu {
         };
         let start = Instant::now();
         let n = rhs.len();
+        let b = rhs.to_vec();
         let column = faer::ColMut::from_slice_mut(rhs);
         lu.solve_in_place(column.as_mat_mut());
+        let mut ax = vec![0.0; n];
+        self.pattern.as_ref().expect("analysed").multiply(&self.values, rhs, &mut ax);
         self.stats.solves += 1;
         self.stats.solve_seconds += start.elapsed().as_secs_f64();
-        if rhs.iter().any(|v| !v.is_finite()) {
-            return Err(format!("linear solve produced non-finite values ({n} unknowns): the matrix is singular"));
+        let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
+        let b_norm = norm(&mut b.iter().copied());
+        let r_norm = norm(&mut ax.iter().zip(&b).map(|(a, b)| a - b));
+        if rhs.iter().any(|v| !v.is_finite()) || r_norm > SOLVE_RESIDUAL_LIMIT * b_norm {
+            return Err(format!(
+                "the matrix is singular ({n} equations; relative residual of the solve {:.1e})",
+                r_norm / b_norm.max(f64::MIN_POSITIVE)
+            ));
         }
         Ok(())
     }
@@ -93,6 +115,18 @@ impl LinearSolver for FaerLu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A singular matrix (two equal rows) is reported, not solved.
+    #[test]
+    fn reports_singular_matrix() {
+        let cells: [[Option<usize>; 2]; 1] = [[Some(0), Some(1)]];
+        let pattern = SparsePattern::from_cell_equations(2, cells.iter().map(|c| &c[..]));
+        let values = vec![1.0, 1.0, 1.0, 1.0];
+        let mut solver = FaerLu::new();
+        solver.analyze(&pattern).unwrap();
+        let result = solver.factorize(&pattern, &values).and_then(|()| solver.solve(&mut [1.0, 2.0]));
+        assert!(result.unwrap_err().contains("singular"));
+    }
 
     /// A small unsymmetric, indefinite system solved twice on one analysis.
     #[test]
