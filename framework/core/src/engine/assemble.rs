@@ -106,7 +106,18 @@ impl Simulation {
 
     /// Residual `R = f_int + M a_int - f_ext` at every global dof and, with `want_tangent`, the
     /// effective matrix on the free equations (into `self.system.values`).
-    pub(crate) fn assemble(&mut self, ctx: StepContext, residual: &mut [f64], want_tangent: bool) {
+    ///
+    /// With `pending` (prescribed increments `δ_c` not yet applied, per global dof, zero at free
+    /// dofs) the free rows also receive `K_fc δ_c`: the residual linearised to the prescribed
+    /// state, so that the first Newton correction carries the boundary motion into the interior
+    /// instead of evaluating the material at a state where only the boundary has moved.
+    pub(crate) fn assemble(
+        &mut self,
+        ctx: StepContext,
+        residual: &mut [f64],
+        want_tangent: bool,
+        pending: Option<&[f64]>,
+    ) {
         let start = Instant::now();
         let dim = self.dim();
         let per = dim + 1;
@@ -173,8 +184,22 @@ impl Simulation {
                     }
                 }
                 if want_tangent {
-                    let m = &batch_mat[i * MAX_CELL_DOFS * MAX_CELL_DOFS..];
-                    system.scatter(c, &m[..n_local * n_local]);
+                    let m = &batch_mat[i * MAX_CELL_DOFS * MAX_CELL_DOFS..][..n_local * n_local];
+                    system.scatter(c, m);
+                    if let Some(pending) = pending {
+                        let dofs: Vec<usize> =
+                            mesh.cell(c).iter().flat_map(|&n| (0..per).map(move |j| n * per + j)).collect();
+                        for (k, &row) in dofs.iter().enumerate() {
+                            if system.dofs.equation[row].is_none() {
+                                continue;
+                            }
+                            for (l, &col) in dofs.iter().enumerate() {
+                                if system.dofs.equation[col].is_none() && pending[col] != 0.0 {
+                                    residual[row] += m[k * n_local + l] * pending[col];
+                                }
+                            }
+                        }
+                    }
                 }
             }
         }

@@ -86,7 +86,8 @@ fn norms(residual: &[f64], system: &super::system::LinearSystem) -> (f64, f64) {
 }
 
 impl Simulation {
-    /// Newton iterations from the predicted unknowns. Converged when, for both fields, the
+    /// Newton iterations from the predicted unknowns; the first correction also applies the
+    /// pending Dirichlet increments (linearised predictor). Converged when, for both fields, the
     /// residual is below `rtol ×` the first residual (or the absolute floor) and the last
     /// correction is below `rtol ×` the size of the step's solution (or the floor). The residual is
     /// always evaluated at the accepted iterate, so the stored stresses belong to it.
@@ -98,9 +99,11 @@ impl Simulation {
         let mut iterations: Vec<IterationNorms> = Vec::new();
         let mut first: Option<(f64, f64)> = None;
         let mut last_correction = (f64::INFINITY, f64::INFINITY);
+        let pending = std::mem::take(&mut self.pending_dirichlet);
+        let mut has_pending = pending.iter().any(|d| *d != 0.0);
         for _ in 0..=s.max_iterations {
             self.update_stresses(ctx, true).map_err(NewtonFailure::Evaluation)?;
-            self.assemble(ctx, &mut residual, true);
+            self.assemble(ctx, &mut residual, true, has_pending.then_some(pending.as_slice()));
             let system = self.system.as_ref().expect("system built");
             let (ru, rp) = norms(&residual, system);
             if !ru.is_finite() || !rp.is_finite() {
@@ -127,6 +130,12 @@ impl Simulation {
                 break;
             }
             let correction = self.solve_correction(&residual)?;
+            if has_pending {
+                for (u, d) in self.unknowns.iter_mut().zip(&pending) {
+                    *u += d;
+                }
+                has_pending = false;
+            }
             last_correction = correction;
             let last = iterations.last_mut().expect("pushed above");
             last.correction_u = correction.0;

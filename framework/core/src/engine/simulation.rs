@@ -71,6 +71,8 @@ pub struct Simulation {
     pub(crate) system: Option<LinearSystem>,
     /// Unknowns of the current attempt: `Δu` at displacement dofs, `p_{n+1}` at pressure dofs.
     pub(crate) unknowns: Vec<f64>,
+    /// Prescribed increments of the attempt not yet applied to `unknowns` (per global dof).
+    pub(crate) pending_dirichlet: Vec<f64>,
     pub(crate) scales: Scales,
 }
 
@@ -125,6 +127,7 @@ impl Simulation {
             geometry: Vec::new(),
             system: None,
             unknowns: Vec::new(),
+            pending_dirichlet: Vec::new(),
             scales: Scales { length: 1.0, force: 1.0, pressure: 1.0, volume: 1.0 },
             model,
             plugins,

@@ -143,8 +143,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Sets the unknowns of the attempt: Dirichlet increments, the integrator's predictor for
-    /// the free displacement dofs, the committed pressure.
+    /// Sets the unknowns of the attempt: the integrator's predictor for the free displacement
+    /// dofs and the committed pressure; the Dirichlet increments are kept pending (applied by the
+    /// first Newton correction, see [`Simulation::assemble`]).
     fn predict(&mut self, time: f64, h: f64) {
         let dim = self.dim();
         let per = dim + 1;
@@ -158,12 +159,14 @@ impl Simulation {
             }
             unknowns[node * per + dim] = self.pressure[node];
         }
+        let mut pending = vec![0.0; n * per];
         for d in &self.model.dirichlet {
             for &node in &d.nodes {
-                unknowns[node * per + d.component] = self.prescribed_increment(&d.value, node, d.component, time, h);
+                pending[node * per + d.component] = self.prescribed_increment(&d.value, node, d.component, time, h);
             }
         }
         self.unknowns = unknowns;
+        self.pending_dirichlet = pending;
     }
 
     /// Accepts the attempt: moves the nodes, updates kinematics, pressure, volume ratios and the
