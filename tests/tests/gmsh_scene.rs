@@ -12,7 +12,20 @@ fn settle(mesh_file: &str, dim: usize) -> (Simulation, f64) {
     let up = if dim == 2 { "y" } else { "z" };
     let g = if dim == 2 { "[0.0, -9.81]" } else { "[0.0, 0.0, -9.81]" };
     let supports = if dim == 2 {
-        format!("[[boundary]]\nset = \"bottom\"\ntype = \"roller\"\ncomponents = [\"{up}\"]\n[[boundary]]\nset = \"left\"\ntype = \"roller\"\n[[boundary]]\nset = \"right\"\ntype = \"roller\"\n")
+        format!(
+            r#"
+[[boundary]]
+set = "bottom"
+type = "roller"
+components = ["{up}"]
+[[boundary]]
+set = "left"
+type = "roller"
+[[boundary]]
+set = "right"
+type = "roller"
+"#
+        )
     } else {
         "[[boundary]]\nset = \"bottom\"\ntype = \"fixed\"\n".to_string()
     };

@@ -52,9 +52,8 @@ impl Remesher for FlipDiagonals {
         let cell_source = (0..new.n_cells())
             .map(|c| {
                 let x = centroid(&new, c);
-                (0..mesh.n_cells()).min_by(|&a, &b| {
-                    (centroid(mesh, a) - x).norm().total_cmp(&(centroid(mesh, b) - x).norm())
-                })
+                (0..mesh.n_cells())
+                    .min_by(|&a, &b| (centroid(mesh, a) - x).norm().total_cmp(&(centroid(mesh, b) - x).norm()))
             })
             .collect();
         let report = RemeshReport {
