@@ -8,8 +8,6 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
-    /// Age the material points.
-    Age,
     /// Remesh if due and project the state.
     Remesh,
     /// Build the tying constraint.
@@ -30,8 +28,7 @@ pub enum Phase {
 
 impl Phase {
     /// Every phase in step order.
-    pub const ALL: [Phase; 9] = [
-        Phase::Age,
+    pub const ALL: [Phase; 8] = [
         Phase::Remesh,
         Phase::Tying,
         Phase::Pattern,
@@ -45,7 +42,6 @@ impl Phase {
     /// Snake-case name.
     pub fn name(self) -> &'static str {
         match self {
-            Phase::Age => "age",
             Phase::Remesh => "remesh",
             Phase::Tying => "tying",
             Phase::Pattern => "pattern",
@@ -61,7 +57,7 @@ impl Phase {
 /// Accumulated wall time per phase (seconds).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PhaseTimes {
-    seconds: [f64; 9],
+    seconds: [f64; 8],
 }
 
 impl PhaseTimes {

@@ -1,11 +1,13 @@
-//! One time step: age → remesh if due (+ project state) → tying constraint → predict → Newton →
-//! commit, or cut the step and retry.
+//! One time step: remesh if due (+ project state) → tying constraint → geometry and pattern →
+//! predict → Newton → commit, or cut the step and retry from predict.
 
 use super::assemble::StepContext;
 use super::newton::{IterationNorms, NewtonFailure};
 use super::simulation::Simulation;
 use super::stats::Phase;
 use super::system::LinearSystem;
+use crate::mesh::facet_measure;
+use crate::model::Neumann;
 use crate::plugin::RemeshReport;
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -67,12 +69,14 @@ impl Simulation {
     /// Returns the accepted step (which may be shorter than `dt`: the caller continues from
     /// [`Simulation::time`]).
     pub fn advance(&mut self, dt: f64) -> Result<StepReport, StepFailure> {
-        let remesh = self.remesh_if_due().map_err(|e| StepFailure {
-            time: self.time,
+        let setup_failure = |time: f64, what: &str, e: String| StepFailure {
+            time,
             dt,
-            attempts: vec![(dt, format!("remeshing failed: {e}"))],
-            advice: "check the remesher parameters".into(),
-        })?;
+            attempts: vec![(dt, format!("{what}: {e}"))],
+            advice: format!("the step could not be set up ({what}); this is not a matter of step size"),
+        };
+        let remesh = self.remesh_if_due().map_err(|e| setup_failure(self.time, "remeshing", e))?;
+        self.prepare_system().map_err(|e| setup_failure(self.time, "setting up the step", e))?;
         let mut attempts = Vec::new();
         let mut h = dt;
         loop {
@@ -108,7 +112,6 @@ impl Simulation {
     /// One attempt at step size `h` from the committed state; on error nothing is committed.
     fn attempt(&mut self, h: f64) -> Result<Vec<IterationNorms>, NewtonFailure> {
         let time = self.time + h;
-        self.prepare_system().map_err(NewtonFailure::LinearSolver)?;
         let start = Instant::now();
         self.predict(time, h);
         self.phase_times.add(Phase::Predict, start);
@@ -116,7 +119,8 @@ impl Simulation {
         self.newton(ctx).map(|r| r.iterations)
     }
 
-    /// Rebuilds the geometry, the tying constraint and (if the key changed) the linear system.
+    /// Once per step, before the attempts: the tying constraint, the start-of-step geometry and
+    /// (if the connectivity changed) the linear system and its symbolic analysis.
     fn prepare_system(&mut self) -> Result<(), String> {
         if let Some(tying) = self.plugins.tying.as_mut() {
             let start = Instant::now();
@@ -131,7 +135,7 @@ impl Simulation {
             }
         }
         self.update_geometry()?;
-        let key = (self.model.mesh.topology_version, 0);
+        let key = self.model.mesh.topology_version;
         if self.system.as_ref().is_none_or(|s| s.key != key) {
             let start = Instant::now();
             let system = LinearSystem::build(&self.model.mesh, &self.constrained_dofs(), key);
@@ -256,6 +260,26 @@ impl Simulation {
         self.deposition_time = r.cell_source.iter().map(|s| s.map_or(self.time, |c| self.deposition_time[c])).collect();
         let mut mesh = r.mesh;
         mesh.topology_version = self.model.mesh.topology_version + 1;
+        // Dirichlet nodes follow their particles; loads take the facets of the new boundary sets.
+        let mut new_index = vec![None; self.model.mesh.n_nodes()];
+        for (new, old) in r.node_source.iter().enumerate() {
+            if let Some(old) = old {
+                new_index[*old] = Some(new);
+            }
+        }
+        for d in &mut self.model.dirichlet {
+            d.nodes = d.nodes.iter().filter_map(|&n| new_index[n]).collect();
+        }
+        for load in &mut self.model.neumann {
+            let (Neumann::Traction { set, facets, .. } | Neumann::Pressure { set, facets, .. }) = load;
+            *facets =
+                mesh.facet_sets.get(set.as_str()).cloned().ok_or(format!("the remesher dropped facet set `{set}`"))?;
+            if let Neumann::Traction { facets, initial_measure, .. } = load {
+                // New facets have no initial configuration: their current measure stands in.
+                *initial_measure =
+                    (0..facets.len()).map(|f| facet_measure(dim, facets.facet(f), &mesh.nodes)).collect();
+            }
+        }
         self.model.mesh = mesh;
         self.rebuild_blocks(Some(&r.cell_source))
     }

@@ -1,7 +1,7 @@
 //! The global linear system: equation numbering, sparse pattern and cell scatter maps.
 //!
-//! Rebuilt only when its key changes: the mesh's topology version (remeshing, activation) or the
-//! set of constrained dofs. Between rebuilds, every Newton iteration refills the values in place
+//! Rebuilt only when its key, the mesh's topology version, changes (remeshing, activation; the
+//! Dirichlet dofs are fixed for a run). Between rebuilds, every Newton iteration refills the values in place
 //! and the linear solver reuses its symbolic analysis.
 
 use crate::fem::DofMap;
@@ -13,8 +13,8 @@ const NO_ENTRY: u32 = u32::MAX;
 
 /// Equation numbering, pattern and scatter maps for one connectivity.
 pub struct LinearSystem {
-    /// The key this system was built for: (topology version, constraint signature).
-    pub key: (u64, u64),
+    /// The mesh topology version this system was built for.
+    pub key: u64,
     /// Dof numbering.
     pub dofs: DofMap,
     /// Sparsity pattern of the free equations.
@@ -31,7 +31,7 @@ pub struct LinearSystem {
 
 impl LinearSystem {
     /// Numbers the equations (constrained dofs excluded) and builds pattern and maps.
-    pub fn build(mesh: &Mesh, constrained: &[bool], key: (u64, u64)) -> Self {
+    pub fn build(mesh: &Mesh, constrained: &[bool], key: u64) -> Self {
         let dofs = DofMap::new(mesh.dim, mesh.n_nodes(), constrained);
         let per = dofs.per_node();
         let npc = mesh.nodes_per_cell();

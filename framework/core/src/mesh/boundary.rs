@@ -43,6 +43,12 @@ pub fn facet_normal(dim: usize, facet: &[usize], nodes: &[Vector3<f64>]) -> Vect
     if dim == 2 { Vector3::new(d.y, -d.x, 0.0) } else { d.cross(&(nodes[facet[2]] - p)) }
 }
 
+/// Measure of a facet: its length in 2D, its area in 3D.
+pub fn facet_measure(dim: usize, facet: &[usize], nodes: &[Vector3<f64>]) -> f64 {
+    let n = facet_normal(dim, facet, nodes).norm();
+    if dim == 2 { n } else { 0.5 * n }
+}
+
 /// Orients `facet` so that its normal points away from `opposite`.
 pub fn orient_outward(dim: usize, facet: &mut [usize; 3], opposite: usize, nodes: &[Vector3<f64>]) {
     let n = facet_normal(dim, &facet[..dim], nodes);

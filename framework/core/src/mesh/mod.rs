@@ -10,7 +10,7 @@ mod gmsh;
 mod sets;
 mod structured;
 
-pub use boundary::{boundary_facets, facet_normal};
+pub use boundary::{boundary_facets, facet_measure, facet_normal};
 pub use gmsh::read_gmsh;
 pub use sets::FacetSet;
 pub use structured::{box_mesh, rectangle_mesh};

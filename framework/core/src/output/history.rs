@@ -11,6 +11,8 @@ use std::path::Path;
 pub struct History {
     file: BufWriter<File>,
     probes: Vec<Probe>,
+    /// Probe nodes, resolved for the mesh topology version in the first entry.
+    nodes: Option<(u64, Vec<usize>)>,
 }
 
 impl History {
@@ -24,7 +26,7 @@ impl History {
         }
         writeln!(file)?;
         file.flush()?;
-        Ok(Self { file, probes })
+        Ok(Self { file, probes, nodes: None })
     }
 
     /// Appends the row of an accepted step.
@@ -39,19 +41,25 @@ impl History {
             report.residual(),
             report.cuts
         )?;
-        for p in &self.probes {
-            write!(self.file, ",{:e}", probe_value(sim, p))?;
+        let version = sim.model.mesh.topology_version;
+        if self.nodes.as_ref().is_none_or(|(v, _)| *v != version) {
+            let nodes = self.probes.iter().map(|p| p.nearest_node(&sim.initial_positions)).collect();
+            self.nodes = Some((version, nodes));
+        }
+        let (_, nodes) = self.nodes.as_ref().expect("resolved above");
+        for (p, &node) in self.probes.iter().zip(nodes) {
+            write!(self.file, ",{:e}", probe_value(sim, p.quantity, node))?;
         }
         writeln!(self.file)?;
         self.file.flush()
     }
 }
 
-/// Current value of a probe.
-pub fn probe_value(sim: &Simulation, p: &Probe) -> f64 {
-    match p.quantity {
-        ProbeQuantity::Displacement(c) => sim.displacement[p.node][c],
-        ProbeQuantity::Velocity(c) => sim.velocity[p.node * sim.dim() + c],
-        ProbeQuantity::Pressure => sim.pressure[p.node],
+/// Current value of a probe quantity at `node`.
+pub fn probe_value(sim: &Simulation, quantity: ProbeQuantity, node: usize) -> f64 {
+    match quantity {
+        ProbeQuantity::Displacement(c) => sim.displacement[node][c],
+        ProbeQuantity::Velocity(c) => sim.velocity[node * sim.dim() + c],
+        ProbeQuantity::Pressure => sim.pressure[node],
     }
 }

@@ -82,7 +82,9 @@ impl Observer for RunWriter {
         self.history =
             Some(History::create(&path, self.probes.clone()).map_err(|e| format!("{}: {e}", path.display()))?);
         self.started = Instant::now();
-        self.write_step(sim)
+        let result = self.write_step(sim);
+        self.output_seconds += self.started.elapsed().as_secs_f64();
+        result
     }
 
     fn step_done(&mut self, sim: &Simulation, report: &StepReport) -> Result<(), String> {
@@ -93,9 +95,11 @@ impl Observer for RunWriter {
     }
 
     fn finished(&mut self, sim: &Simulation, failure: Option<&StepFailure>) -> Result<(), String> {
+        let start = Instant::now();
         if self.last_written != Some(sim.step) {
             self.write_step(sim)?;
         }
+        self.output_seconds += start.elapsed().as_secs_f64();
         self.write_summary(sim, failure.map(ToString::to_string))
     }
 }

@@ -21,7 +21,7 @@ pub struct RunSummary {
     pub phase_seconds: BTreeMap<String, f64>,
     /// Step, cut and iteration counters.
     pub counters: RunCounters,
-    /// Mean Newton iterations (linear solves) per accepted step.
+    /// Newton iterations (linear solves, rejected attempts included) per accepted step.
     pub newton_iterations_per_step: f64,
     /// Mean wall time per accepted step, s.
     pub seconds_per_step: f64,

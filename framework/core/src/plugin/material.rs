@@ -56,7 +56,7 @@ pub struct MaterialFailure {
     pub reason: String,
 }
 
-/// Name and component count of one per-point output field of a law (e.g. `b_e`, 6 components).
+/// Name and component count of one per-point output field of a law (e.g. `b_e`, 9 components).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StateField {
     /// Field name in the output files.

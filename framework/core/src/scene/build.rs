@@ -11,15 +11,27 @@ use nalgebra::Vector3;
 use std::path::Path;
 use std::sync::Arc;
 
-/// A probe resolved to a node.
+/// A probe: a quantity read at the node nearest to a point of the initial configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Probe {
     /// Column name.
     pub name: String,
     /// What is read.
     pub quantity: ProbeQuantity,
-    /// Node index.
-    pub node: usize,
+    /// The point, in the initial configuration.
+    pub point: Vector3<f64>,
+}
+
+impl Probe {
+    /// Index of the node whose initial position is nearest to the probe's point (re-resolved by
+    /// the history writer whenever the connectivity changes, since remeshing renumbers nodes).
+    pub fn nearest_node(&self, initial_positions: &[Vector3<f64>]) -> usize {
+        (0..initial_positions.len())
+            .min_by(|&a, &b| {
+                (initial_positions[a] - self.point).norm().total_cmp(&(initial_positions[b] - self.point).norm())
+            })
+            .expect("a mesh has nodes")
+    }
 }
 
 /// What a probe reads at its node.
@@ -325,6 +337,9 @@ fn add_boundary(model: &mut Model, b: &BoundarySpec, key: &str) -> Result<(), St
     let mut push = |component: usize, value: Prescribed| {
         model.dirichlet.push(crate::model::Dirichlet { set: b.set.clone(), nodes: nodes.clone(), component, value });
     };
+    if matches!(b.kind.as_str(), "fixed" | "roller") && b.amplitude.is_some() {
+        return Err(format!("`{key}.amplitude`: type \"{}\" holds zero displacement and takes no amplitude", b.kind));
+    }
     match b.kind.as_str() {
         "fixed" => {
             if b.components.is_some() || b.value.is_some() {
@@ -399,10 +414,7 @@ fn add_load(model: &mut Model, l: &LoadSpec, key: &str) -> Result<(), String> {
             .ok_or(format!("`{key}.value`: a traction is a vector of {dim} numbers (Pa)"))?;
             let value = vector(&v, dim, &format!("{key}.value"))?;
             let initial_measure = (0..facets.len())
-                .map(|f| {
-                    let n = crate::mesh::facet_normal(dim, facets.facet(f), &model.mesh.nodes).norm();
-                    if dim == 2 { n } else { 0.5 * n }
-                })
+                .map(|f| crate::mesh::facet_measure(dim, facets.facet(f), &model.mesh.nodes))
                 .collect();
             model.neumann.push(Neumann::Traction {
                 set: l.set.clone(),
@@ -428,9 +440,6 @@ fn add_load(model: &mut Model, l: &LoadSpec, key: &str) -> Result<(), String> {
 fn build_probe(mesh: &Mesh, p: &ProbeSpec, key: &str) -> Result<Probe, String> {
     let dim = mesh.dim;
     let point = vector(&p.point, dim, &format!("{key}.point"))?;
-    let node = (0..mesh.n_nodes())
-        .min_by(|&a, &b| (mesh.nodes[a] - point).norm().total_cmp(&(mesh.nodes[b] - point).norm()))
-        .expect("mesh has nodes");
     let comp = || -> Result<usize, String> {
         let c = p.component.as_deref().ok_or(format!("`{key}.component` is required for {}", p.quantity))?;
         component(c, dim, &format!("{key}.component"))
@@ -438,6 +447,9 @@ fn build_probe(mesh: &Mesh, p: &ProbeSpec, key: &str) -> Result<Probe, String> {
     let quantity = match p.quantity.as_str() {
         "displacement" => ProbeQuantity::Displacement(comp()?),
         "velocity" => ProbeQuantity::Velocity(comp()?),
+        "pressure" if p.component.is_some() => {
+            return Err(format!("`{key}.component`: the pressure is a scalar and takes no component"));
+        }
         "pressure" => ProbeQuantity::Pressure,
         other => {
             return Err(format!(
@@ -445,5 +457,5 @@ fn build_probe(mesh: &Mesh, p: &ProbeSpec, key: &str) -> Result<Probe, String> {
             ));
         }
     };
-    Ok(Probe { name: p.name.clone(), quantity, node })
+    Ok(Probe { name: p.name.clone(), quantity, point })
 }

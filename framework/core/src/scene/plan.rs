@@ -67,9 +67,6 @@ pub fn plan(built: &BuiltScene) -> String {
         let _ = writeln!(s, "  {k}. {text}");
         k += 1;
     };
-    if fx.aging {
-        line("age material points".into());
-    }
     if fx.remeshing {
         line(format!("remesh if due: {}", name("remesher")));
     }
