@@ -37,7 +37,10 @@ impl Plugin for BuiltinPlugins {
                 ParamSpec::number("shear_modulus", "Pa", "shear modulus G").positive(),
                 ParamSpec::number("density", "kg/m^3", "mass density in the stress-free state").positive(),
             ],
-            Factory::Material(Box::new(|p| {
+            Factory::Material(Box::new(|p, context| {
+                if context.aging.is_some() {
+                    return Err("log_strain_elastic has constant moduli and takes no aging law".into());
+                }
                 Ok(Arc::new(NamedLaw {
                     name: "log_strain_elastic".into(),
                     law: Arc::new(log_strain_elastic::LogStrainElastic {

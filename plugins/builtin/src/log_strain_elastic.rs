@@ -36,6 +36,10 @@ impl MaterialLaw for LogStrainElastic {
         want_tangent: bool,
     ) -> Result<StressUpdate<Matrix3<f64>>, MaterialFailure> {
         let f = &input.incremental_deformation_gradient;
+        let det_f = f.determinant();
+        if det_f.is_nan() || det_f <= 0.0 {
+            return Err(MaterialFailure { reason: format!("det f = {det_f:e} <= 0") });
+        }
         let trial = f * committed * f.transpose();
         let (b, n) = spectral(&trial).ok_or_else(|| MaterialFailure {
             reason: format!("trial b_e is not positive definite (det f = {:e})", f.determinant()),

@@ -78,10 +78,14 @@ pub trait MaterialLaw: Send + Sync + 'static {
     /// Internal variables of one stress point (`()` for a law without history).
     type State: Clone + Send + Sync + std::fmt::Debug;
 
-    /// Whether the law's properties evolve with age (needed by `effects.aging`).
-    const AGES: bool = false;
-    /// Whether the law flows viscoplastically (needed by `effects.viscoplasticity`).
-    const VISCOPLASTIC: bool = false;
+    /// Whether this configured law's properties evolve with age (needed by `effects.aging`).
+    fn ages(&self) -> bool {
+        false
+    }
+    /// Whether this configured law flows viscoplastically (needed by `effects.viscoplasticity`).
+    fn flows(&self) -> bool {
+        false
+    }
 
     /// State of a freshly deposited, stress-free point.
     fn initial_state(&self) -> Self::State;
@@ -185,7 +189,7 @@ impl<L: MaterialLaw> MaterialModel for NamedLaw<L> {
         })
     }
     fn effects(&self) -> (bool, bool) {
-        (L::AGES, L::VISCOPLASTIC)
+        (self.law.ages(), self.law.flows())
     }
 }
 

@@ -16,6 +16,6 @@ pub use material::{
     LawBlock, MaterialBlock, MaterialFailure, MaterialLaw, MaterialModel, Moduli, NamedLaw, PointResponse, StateField,
     StressPointInput, StressUpdate,
 };
-pub use registry::{Factory, ParamSpec, Params, Plugin, PluginInfo, PluginKind, Registry};
+pub use registry::{Factory, MaterialContext, ParamSpec, Params, Plugin, PluginInfo, PluginKind, Registry};
 pub use remesher::{RemeshReport, Remeshed, Remesher};
 pub use tying::{LinearConstraints, TiedDof, Tying};

@@ -56,6 +56,8 @@ pub enum ParamRange {
     },
     /// One of the listed words.
     Choice(&'static [&'static str]),
+    /// A file path; relative paths are resolved against the scene's directory.
+    Path,
 }
 
 /// Default value of a parameter.
@@ -95,6 +97,10 @@ impl ParamSpec {
             default: ParamDefault::Required,
         }
     }
+    /// A required file path.
+    pub fn path(name: &'static str, description: &'static str) -> Self {
+        Self { name, unit: "-", description, range: ParamRange::Path, default: ParamDefault::Required }
+    }
     /// A word out of `choices`.
     pub fn choice(name: &'static str, description: &'static str, choices: &'static [&'static str]) -> Self {
         Self { name, unit: "-", description, range: ParamRange::Choice(choices), default: ParamDefault::Required }
@@ -122,7 +128,7 @@ impl ParamSpec {
     fn max(&self) -> Option<f64> {
         match self.range {
             ParamRange::Number { max, .. } => max,
-            ParamRange::Choice(_) => None,
+            ParamRange::Choice(_) | ParamRange::Path => None,
         }
     }
 
@@ -136,6 +142,7 @@ impl ParamSpec {
                 (Some(lo), Some(hi)) => format!("in {}{lo}, {hi}]", if *exclusive_min { "(" } else { "[" }),
             },
             ParamRange::Choice(c) => format!("one of: {}", c.join(", ")),
+            ParamRange::Path => "a file path (relative to the scene)".into(),
         }
     }
 
@@ -170,15 +177,45 @@ impl Params {
         self.numbers.insert(name.into(), v);
         self
     }
+    /// Sets a word or path (for programmatic construction, e.g. tests).
+    pub fn with_word(mut self, name: &str, v: &str) -> Self {
+        self.words.insert(name.into(), v.into());
+        self
+    }
+    /// Resolves the relative path parameters of `info`'s schema against `dir`.
+    pub fn resolve_paths(&mut self, info: &PluginInfo, dir: &std::path::Path) {
+        for spec in info.params.iter().filter(|p| p.range == ParamRange::Path) {
+            if let Some(w) = self.words.get_mut(spec.name) {
+                let p = std::path::Path::new(w.as_str());
+                if p.is_relative() {
+                    *w = dir.join(p).display().to_string();
+                }
+            }
+        }
+    }
 }
 
 /// A factory function: validated parameters → a configured plugin object.
 pub type FactoryFn<T> = Box<dyn Fn(&Params) -> Result<T, String> + Send + Sync>;
 
+/// What a material factory receives besides its parameters: the scene's choices that change
+/// the law's behaviour.
+#[derive(Clone, Default)]
+pub struct MaterialContext {
+    /// The aging law of this material (`[materials.NAME.aging]`), when `effects.aging` is on.
+    pub aging: Option<Arc<dyn AgingLaw>>,
+    /// Whether `effects.viscoplasticity` is on (a viscoplastic law stays elastic otherwise).
+    pub viscoplasticity: bool,
+}
+
+/// A material factory: parameters and context → a configured law.
+pub type MaterialFactoryFn =
+    Box<dyn Fn(&Params, &MaterialContext) -> Result<Arc<dyn MaterialModel>, String> + Send + Sync>;
+
 /// Factory functions, one variant per extension point.
 pub enum Factory {
     /// Builds a configured material law.
-    Material(FactoryFn<Arc<dyn MaterialModel>>),
+    Material(MaterialFactoryFn),
     /// Builds an aging law.
     Aging(FactoryFn<Arc<dyn AgingLaw>>),
     /// Builds a time integrator.
@@ -278,6 +315,14 @@ impl PluginInfo {
                     }
                     params.words.insert(spec.name.into(), w);
                 }
+                (ParamRange::Path, value) => {
+                    let w = match value {
+                        Some(toml::Value::String(s)) if !s.is_empty() => s.clone(),
+                        Some(other) => return Err(format!("`{path}`: expected a file path, got {other}")),
+                        None => return Err(format!("`{path}` is required: {}", spec.description)),
+                    };
+                    params.words.insert(spec.name.into(), w);
+                }
             }
         }
         Ok(params)
@@ -346,10 +391,15 @@ impl Registry {
         })
     }
 
-    /// Builds a material from a validated parameter table.
-    pub fn material(&self, name: &str, params: &Params) -> Result<Arc<dyn MaterialModel>, String> {
+    /// Builds a material from a validated parameter table and its context.
+    pub fn material(
+        &self,
+        name: &str,
+        params: &Params,
+        context: &MaterialContext,
+    ) -> Result<Arc<dyn MaterialModel>, String> {
         match self.get(PluginKind::Material, name)?.1 {
-            Factory::Material(f) => f(params),
+            Factory::Material(f) => f(params, context),
             _ => unreachable!("entries are keyed by kind"),
         }
     }

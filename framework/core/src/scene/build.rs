@@ -6,7 +6,7 @@ use super::schema::*;
 use crate::engine::{NewtonSettings, Plugins, RunControl};
 use crate::mesh::{Mesh, box_mesh, read_gmsh, rectangle_mesh};
 use crate::model::{Amplitude, Formulation, Model, Neumann, Prescribed};
-use crate::plugin::{PluginKind, Registry};
+use crate::plugin::{MaterialContext, PluginKind, Registry};
 use nalgebra::Vector3;
 use std::path::Path;
 use std::sync::Arc;
@@ -79,8 +79,24 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     for (name, spec) in &scene.materials {
         let key = format!("materials.{name}");
         let (info, _) = registry.get(PluginKind::Material, &spec.law).map_err(|e| err(format!("`{key}.law`: {e}")))?;
-        let params = info.validate(Some(&spec.parameters), &format!("{key}.parameters")).map_err(err)?;
-        let model = registry.material(&spec.law, &params).map_err(|e| err(format!("`{key}`: {e}")))?;
+        let mut params = info.validate(Some(&spec.parameters), &format!("{key}.parameters")).map_err(err)?;
+        params.resolve_paths(info, dir);
+        let aging = match (&spec.aging, scene.effects.aging) {
+            (None, _) => None,
+            (Some(_), false) => {
+                return Err(err(format!("`{key}.aging` is given but `effects.aging` = false")));
+            }
+            (Some(a), true) => {
+                let (info, _) =
+                    registry.get(PluginKind::Aging, &a.plugin).map_err(|e| err(format!("`{key}.aging.plugin`: {e}")))?;
+                let mut p = info.validate(Some(&a.parameters), &format!("{key}.aging.parameters")).map_err(err)?;
+                p.resolve_paths(info, dir);
+                plugin_names.push((format!("aging of `{name}`"), a.plugin.clone()));
+                Some(registry.aging(&a.plugin, &p).map_err(|e| err(format!("`{key}.aging`: {e}")))?)
+            }
+        };
+        let context = MaterialContext { aging, viscoplasticity: scene.effects.viscoplasticity };
+        let model = registry.material(&spec.law, &params, &context).map_err(|e| err(format!("`{key}`: {e}")))?;
         let (a, f) = model.effects();
         ages |= a;
         flows |= f;

@@ -73,6 +73,8 @@ pub struct MaterialSpec {
     /// Parameters, validated against the law's schema.
     #[serde(default)]
     pub parameters: toml::Table,
+    /// The aging law (`plugin` and `parameters`), used when `effects.aging` is on.
+    pub aging: Option<PluginSpec>,
 }
 
 /// The physical effects of a scene. The engine builds only what is enabled.
