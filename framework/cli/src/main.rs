@@ -42,6 +42,8 @@ enum Command {
         /// Plugin name.
         name: Option<String>,
     },
+    /// Drive one material point along a deformation-gradient path and write its response as CSV.
+    Point(commands::point::PointArgs),
 }
 
 /// A failure with its exit status.
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Run { scene, out, overrides } => commands::run::run(&scene, out, &overrides),
         Command::Check { scene, overrides } => commands::check::check(&scene, &overrides),
         Command::Plugins { name } => commands::plugins::plugins(name.as_deref()),
+        Command::Point(args) => commands::point::point(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,11 +6,15 @@
 //! | kind | name | file |
 //! |---|---|---|
 //! | material | `log_strain_elastic` | [`log_strain_elastic`] |
+//! | material | `fresh_concrete` | [`fresh_concrete`] |
+//! | aging | `constant`, `linear_moduli`, `wolfs2018`, `bilinear_thixotropy`, `tabulated` | [`aging`] |
 //! | integrator | `quasi_static` | [`quasi_static`] |
 //! | integrator | `alpha_bossak` | [`alpha_bossak`] |
 //! | linear solver | `faer_lu` | `strata::solver::FaerLu` |
 
+pub mod aging;
 pub mod alpha_bossak;
+pub mod fresh_concrete;
 pub mod log_strain_elastic;
 pub mod principal;
 pub mod quasi_static;
@@ -28,6 +32,8 @@ impl Plugin for BuiltinPlugins {
     }
 
     fn register(&self, registry: &mut Registry) {
+        fresh_concrete::register(registry);
+        aging::register(registry);
         registry.register(
             "log_strain_elastic",
             "Log-strain (Hencky) hyperelasticity with constant moduli (numerics §2, φ = 1): \

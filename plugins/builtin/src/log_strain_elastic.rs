@@ -6,10 +6,9 @@
 //! `c = Σ_AB (a_AB - 2 τ_A δ_AB) m_A ⊗ m_B + 2 Σ_{A≠B} c_AB m_AB ⊗ m_AB` with the gap-robust
 //! `c_AB = G Δ coth Δ - ½ (τ_A + τ_B)`, `Δ = ε_B - ε_A`.
 
-use crate::principal::{delta_coth_delta, spectral};
+use crate::principal::{from_principal, spatial_tangent, spectral};
 use nalgebra::Matrix3;
 use strata::plugin::{MaterialFailure, MaterialLaw, Moduli, StateField, StressPointInput, StressUpdate};
-use strata::tensor::{Tangent6, sym_dyad_mandel, to_mandel};
 
 /// Hencky hyperelasticity with constant moduli.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,36 +41,16 @@ impl MaterialLaw for LogStrainElastic {
         }
         let trial = f * committed * f.transpose();
         let (b, n) = spectral(&trial).ok_or_else(|| MaterialFailure {
-            reason: format!("trial b_e is not positive definite (det f = {:e})", f.determinant()),
+            reason: format!("trial b_e is not positive definite (det f = {det_f:e})"),
         })?;
         let (k, g) = (self.bulk_modulus, self.shear_modulus);
         let eps = b.map(|x| 0.5 * x.ln());
         let vol = eps.sum();
         let tau_p = eps.map(|e| k * vol + 2.0 * g * (e - vol / 3.0));
-        let mut tau = Matrix3::zeros();
-        for a in 0..3 {
-            tau += n.column(a) * n.column(a).transpose() * tau_p[a];
-        }
+        let tau = from_principal(&tau_p, &n);
         let tangent = want_tangent.then(|| {
-            let m: [_; 3] = std::array::from_fn(|a| to_mandel(&(n.column(a) * n.column(a).transpose())));
-            let mut c = Tangent6::zeros();
-            for a in 0..3 {
-                for bb in 0..3 {
-                    let delta = if a == bb { 1.0 } else { 0.0 };
-                    let a_ab = k + 2.0 * g * (delta - 1.0 / 3.0);
-                    c += m[a] * m[bb].transpose() * (a_ab - 2.0 * tau_p[a] * delta);
-                }
-            }
-            for a in 0..3 {
-                for bb in 0..3 {
-                    if a != bb {
-                        let c_ab = g * delta_coth_delta(eps[bb] - eps[a]) - 0.5 * (tau_p[a] + tau_p[bb]);
-                        let m_ab = sym_dyad_mandel(&n.column(a).into_owned(), &n.column(bb).into_owned());
-                        c += m_ab * m_ab.transpose() * (2.0 * c_ab);
-                    }
-                }
-            }
-            c
+            let a = Matrix3::from_fn(|i, j| k + 2.0 * g * (if i == j { 1.0 } else { 0.0 } - 1.0 / 3.0));
+            spatial_tangent(&n, &eps, &tau_p, &a, g)
         });
         Ok(StressUpdate { kirchhoff_stress: tau, tangent, state: trial })
     }

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod plugins;
+pub mod point;
 pub mod run;
 
 use crate::Failure;

@@ -87,8 +87,9 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
                 return Err(err(format!("`{key}.aging` is given but `effects.aging` = false")));
             }
             (Some(a), true) => {
-                let (info, _) =
-                    registry.get(PluginKind::Aging, &a.plugin).map_err(|e| err(format!("`{key}.aging.plugin`: {e}")))?;
+                let (info, _) = registry
+                    .get(PluginKind::Aging, &a.plugin)
+                    .map_err(|e| err(format!("`{key}.aging.plugin`: {e}")))?;
                 let mut p = info.validate(Some(&a.parameters), &format!("{key}.aging.parameters")).map_err(err)?;
                 p.resolve_paths(info, dir);
                 plugin_names.push((format!("aging of `{name}`"), a.plugin.clone()));
