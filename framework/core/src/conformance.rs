@@ -12,7 +12,7 @@
 //!   `[τ((I + εH) f) - τ((I - εH) f)] / 2ε - H τ - τ Hᵀ` (numerics §6), at random `H`, for small
 //!   (elastic) and large (inelastic) increments from several committed states;
 //! - **repeated eigenvalues**: the same at committed states with principal stretches that are
-//!   exactly and nearly equal (gaps 0, 1e-14, 1e-10, 1e-6, 1e-3, double and triple);
+//!   exactly and nearly equal (gaps 0, 1e-14, 1e-10, 1e-8, 1e-6, 1e-3, double and triple);
 //! - **objectivity**: a superposed rotation `Q f` gives `Q τ Qᵀ`;
 //! - **zero deformation**: `f = I`, `Δt = 0` returns the committed stress;
 //! - **repeatability**: updating twice from the same committed state is bit-identical;
@@ -138,7 +138,7 @@ pub fn check_tangent<L: MaterialLaw>(law: &L, o: &Options) -> Result<(), String>
 /// Tangent at committed states with exactly and nearly repeated principal stretches.
 pub fn check_repeated_eigenvalues<L: MaterialLaw>(law: &L, o: &Options) -> Result<(), String> {
     let mut seed = 2;
-    for gap in [0.0, 1e-14, 1e-10, 1e-6, 1e-3] {
+    for gap in [0.0, 1e-14, 1e-10, 1e-8, 1e-6, 1e-3] {
         for stretches in [[1.02, 1.02 * (1.0 + gap), 0.99], [1.02, 1.02 * (1.0 + gap), 1.02 * (1.0 - gap)]] {
             let (state, _) = stretched_state(law, stretches, o)?;
             for f in [Matrix3::identity(), Matrix3::identity() + random_matrix(&mut seed, o.large_strain)] {

@@ -227,10 +227,10 @@ pub fn register(registry: &mut Registry) {
                 .default_number(30.04e3),
             ParamSpec::number("density", "kg/m^3", "mass density").positive().default_number(2070.0),
             ParamSpec::number("yield_stress", "Pa", "τ0 when the aging law defines none")
-                .within(0.0, f64::MAX)
+                .non_negative()
                 .default_number(600.0),
             ParamSpec::number("viscosity", "Pa s", "plastic viscosity η when the aging law defines none")
-                .within(0.0, f64::MAX)
+                .non_negative()
                 .default_number(50.0),
             ParamSpec::choice("yield_criterion", "yield function", &["von_mises", "drucker_prager"])
                 .default_word("von_mises"),

@@ -49,7 +49,7 @@ fn q_of(tau: &Matrix3<f64>) -> f64 {
 
 /// Steady simple shear at rate γ̇ reproduces Bingham's law `τ_12 = τ0 + η γ̇` above the yield
 /// stress. Tolerance 1e-3: the finite elastic strain contributes ≈ 0.6 (τ/G)² ≈ 3e-4 and the
-/// step O((γ̇Δt)²) ≈ 4e-6 (numerics §4).
+/// step O((γ̇Δt)²) ≤ 6.4e-5 at the fastest rate (numerics §4).
 #[test]
 fn steady_simple_shear_is_bingham() {
     let law = law();

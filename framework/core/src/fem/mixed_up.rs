@@ -9,9 +9,12 @@
 //! per stress point), which makes the couplings `K_up` and `K_pu` transposes of each other:
 //!
 //! - momentum: `R_u,a = ∫ τ_mixed ∇N_a dV_0` (`∇` spatial),
-//! - pressure law (incremental, weak): `R_p,a = ∫ N_a [ln det f - (p - p_n)/K] dV_0 - S(p)_a`,
-//! - stabilisation (Dohrmann–Bochev polynomial pressure projection):
-//!   `S(p, q) = ∫ (1/μ) (p - Π0 p)(q - Π0 q) dV_0`, `Π0` the cell mean.
+//! - pressure law (incremental, weak): `R_p,a = ∫ N_a [ln det f - (p - p_n)/K] dV_0 - S(p - p_n)_a`,
+//! - stabilisation (Dohrmann–Bochev polynomial pressure projection) of the pressure increment:
+//!   `S(Δp, q) = ∫ (1/μ) (Δp - Π0 Δp)(q - Π0 q) dV_0`, `Π0` the cell mean. It acts on the
+//!   increment, like the pressure law itself: on the total pressure it would add a spurious
+//!   volume change `S(p_n)/μ` at every step (results would depend on the number of steps, and a
+//!   point held at fixed load would creep, also while its moduli age).
 //!
 //! The tangent is the exact linearisation: `K_uu = ∫ B_aᵀ c_mixed B_b + (∇N_a · τ_mixed ∇N_b) I`
 //! with `c_mixed = c - ⅓ I ⊗ (Iᵀc + 2τ) + (⅔ tr τ - 2p) 𝕀` (the Lie derivative of `dev τ + p I`),
@@ -86,7 +89,7 @@ pub fn cell_residual(cell: &CellState<'_>, residual: &mut [f64], tangent: Option
             let m = mass_entry(dim, v0, a == b);
             r -= inv_k * m * (cell.pressure[b] - cell.pressure_n[b]);
             if let Some(s) = stab {
-                r -= s * (m - mean_weight) * cell.pressure[b];
+                r -= s * (m - mean_weight) * (cell.pressure[b] - cell.pressure_n[b]);
             }
         }
         residual[a * per + dim] = r;

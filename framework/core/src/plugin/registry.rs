@@ -110,6 +110,11 @@ impl ParamSpec {
         self.range = ParamRange::Number { min: Some(0.0), exclusive_min: true, max: self.max() };
         self
     }
+    /// Requires the value to be `>= 0`.
+    pub fn non_negative(mut self) -> Self {
+        self.range = ParamRange::Number { min: Some(0.0), exclusive_min: false, max: self.max() };
+        self
+    }
     /// Requires the value to lie in `[min, max]`.
     pub fn within(mut self, min: f64, max: f64) -> Self {
         self.range = ParamRange::Number { min: Some(min), exclusive_min: false, max: Some(max) };

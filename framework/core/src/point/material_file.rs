@@ -17,7 +17,7 @@
 //! Unknown keys are rejected; errors name the file and the line/column or the key path. Path
 //! parameters are resolved against the material file's directory.
 
-use crate::plugin::{MaterialContext, MaterialModel, PluginKind, Registry};
+use crate::plugin::{MaterialModel, Registry};
 use crate::scene::{PluginSpec, SceneError, scene_dir};
 use serde::Deserialize;
 use std::path::Path;
@@ -46,12 +46,7 @@ fn yes() -> bool {
 /// Parses the text of a material file (`file` names it in the errors).
 pub fn parse_material_file(text: &str, file: &str) -> Result<MaterialFile, SceneError> {
     let de = toml::Deserializer::parse(text).map_err(|e| SceneError::new(file, e.to_string()))?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.inner().to_string();
-        let message = if path.is_empty() || path == "." { inner } else { format!("at key `{path}`: {inner}") };
-        SceneError::new(file, message)
-    })
+    serde_path_to_error::deserialize(de).map_err(|e| crate::scene::describe(file, &e))
 }
 
 /// Builds the configured law of `spec` (read from `file`; relative path parameters resolved
@@ -62,22 +57,16 @@ pub fn build_material(
     dir: &Path,
     registry: &Registry,
 ) -> Result<Arc<dyn MaterialModel>, SceneError> {
-    let err = |m: String| SceneError::new(file, m);
-    let (info, _) = registry.get(PluginKind::Material, &spec.law).map_err(|e| err(format!("`law`: {e}")))?;
-    let mut params = info.validate(Some(&spec.parameters), "parameters").map_err(err)?;
-    params.resolve_paths(info, dir);
-    let aging = match &spec.aging {
-        None => None,
-        Some(a) => {
-            let (info, _) =
-                registry.get(PluginKind::Aging, &a.plugin).map_err(|e| err(format!("`aging.plugin`: {e}")))?;
-            let mut p = info.validate(Some(&a.parameters), "aging.parameters").map_err(err)?;
-            p.resolve_paths(info, dir);
-            Some(registry.aging(&a.plugin, &p).map_err(|e| err(format!("`aging`: {e}")))?)
-        }
-    };
-    let context = MaterialContext { aging, viscoplasticity: spec.viscoplasticity };
-    registry.material(&spec.law, &params, &context).map_err(|e| err(format!("`law` = \"{}\": {e}", spec.law)))
+    crate::scene::build_material(
+        registry,
+        &spec.law,
+        &spec.parameters,
+        spec.aging.as_ref(),
+        spec.viscoplasticity,
+        dir,
+        "",
+    )
+    .map_err(|m| SceneError::new(file, m))
 }
 
 /// Reads, validates and builds the material file at `path`.

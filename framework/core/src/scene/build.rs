@@ -78,26 +78,22 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     let mut flows = false;
     for (name, spec) in &scene.materials {
         let key = format!("materials.{name}");
-        let (info, _) = registry.get(PluginKind::Material, &spec.law).map_err(|e| err(format!("`{key}.law`: {e}")))?;
-        let mut params = info.validate(Some(&spec.parameters), &format!("{key}.parameters")).map_err(err)?;
-        params.resolve_paths(info, dir);
-        let aging = match (&spec.aging, scene.effects.aging) {
-            (None, _) => None,
-            (Some(_), false) => {
-                return Err(err(format!("`{key}.aging` is given but `effects.aging` = false")));
-            }
-            (Some(a), true) => {
-                let (info, _) = registry
-                    .get(PluginKind::Aging, &a.plugin)
-                    .map_err(|e| err(format!("`{key}.aging.plugin`: {e}")))?;
-                let mut p = info.validate(Some(&a.parameters), &format!("{key}.aging.parameters")).map_err(err)?;
-                p.resolve_paths(info, dir);
-                plugin_names.push((format!("aging of `{name}`"), a.plugin.clone()));
-                Some(registry.aging(&a.plugin, &p).map_err(|e| err(format!("`{key}.aging`: {e}")))?)
-            }
-        };
-        let context = MaterialContext { aging, viscoplasticity: scene.effects.viscoplasticity };
-        let model = registry.material(&spec.law, &params, &context).map_err(|e| err(format!("`{key}`: {e}")))?;
+        if spec.aging.is_some() && !scene.effects.aging {
+            return Err(err(format!("`{key}.aging` is given but `effects.aging` = false")));
+        }
+        let model = build_material(
+            registry,
+            &spec.law,
+            &spec.parameters,
+            spec.aging.as_ref(),
+            scene.effects.viscoplasticity,
+            dir,
+            &format!("{key}."),
+        )
+        .map_err(err)?;
+        if let Some(a) = &spec.aging {
+            plugin_names.push((format!("aging of `{name}`"), a.plugin.clone()));
+        }
         let (a, f) = model.effects();
         ages |= a;
         flows |= f;
@@ -259,6 +255,35 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
         output_every: scene.output.every,
         plugin_names,
     })
+}
+
+/// Builds a configured material law: its parameters validated against the law's schema, path
+/// parameters resolved against `dir`, and the aging law (if any) built the same way. `prefix`
+/// (e.g. `materials.concrete.`, or empty for a material file) starts every key path in errors.
+pub fn build_material(
+    registry: &Registry,
+    law: &str,
+    parameters: &toml::Table,
+    aging: Option<&PluginSpec>,
+    viscoplasticity: bool,
+    dir: &Path,
+    prefix: &str,
+) -> Result<Arc<dyn crate::plugin::MaterialModel>, String> {
+    let (info, _) = registry.get(PluginKind::Material, law).map_err(|e| format!("`{prefix}law`: {e}"))?;
+    let mut params = info.validate(Some(parameters), &format!("{prefix}parameters"))?;
+    params.resolve_paths(info, dir);
+    let aging = match aging {
+        None => None,
+        Some(a) => {
+            let (info, _) =
+                registry.get(PluginKind::Aging, &a.plugin).map_err(|e| format!("`{prefix}aging.plugin`: {e}"))?;
+            let mut p = info.validate(Some(&a.parameters), &format!("{prefix}aging.parameters"))?;
+            p.resolve_paths(info, dir);
+            Some(registry.aging(&a.plugin, &p).map_err(|e| format!("`{prefix}aging`: {e}"))?)
+        }
+    };
+    let context = MaterialContext { aging, viscoplasticity };
+    registry.material(law, &params, &context).map_err(|e| format!("`{prefix}law` = \"{law}\": {e}"))
 }
 
 /// Origin, edge lengths and divisions of a generated grid.

@@ -50,7 +50,8 @@ pub fn parse_scene(text: &str, file: &str, overrides: &[String]) -> Result<Scene
     serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| describe(file, &e))
 }
 
-fn describe<E: std::fmt::Display>(file: &str, e: &serde_path_to_error::Error<E>) -> SceneError {
+/// A deserialisation error of `file` with its key path.
+pub(crate) fn describe<E: std::fmt::Display>(file: &str, e: &serde_path_to_error::Error<E>) -> SceneError {
     let path = e.path().to_string();
     let inner = e.inner().to_string();
     let message = if path.is_empty() || path == "." { inner } else { format!("at key `{path}`: {inner}") };

@@ -10,7 +10,8 @@ mod overrides;
 mod plan;
 mod schema;
 
-pub use build::{BuiltScene, Probe, ProbeQuantity, build};
+pub use build::{BuiltScene, Probe, ProbeQuantity, build, build_material};
+pub(crate) use load::describe;
 pub use load::{SceneError, load_scene, parse_scene, scene_dir};
 pub use overrides::apply_override;
 pub use plan::plan;

@@ -49,7 +49,7 @@ impl AgingLaw for BilinearThixotropy {
 
 /// Registers `bilinear_thixotropy`.
 pub fn register(registry: &mut Registry) {
-    let nonneg = |s: ParamSpec| s.within(0.0, f64::MAX);
+    let nonneg = |s: ParamSpec| s.non_negative();
     registry.register(
         "bilinear_thixotropy",
         "Bilinear thixotropy (Kruger, Zeranka & van Zijl 2019): τ0 = τ_D + R_thix·t up to t_rf, then slope A_thix; \

@@ -29,7 +29,7 @@ pub fn register(registry: &mut Registry) {
     registry.register(
         "linear_moduli",
         "Moduli growing linearly with age: φ(t) = 1 + rate·t. Yield stress and viscosity from the material.",
-        vec![ParamSpec::number("rate", "1/s", "growth rate of the modulus factor").within(0.0, f64::MAX)],
+        vec![ParamSpec::number("rate", "1/s", "growth rate of the modulus factor").non_negative()],
         Factory::Aging(Box::new(|p| Ok(Arc::new(LinearModuli { rate: p.number("rate") })))),
     );
     registry.register(
