@@ -119,7 +119,7 @@ fn check_example_prints_the_plan() {
     assert!(out.contains(&format!("unknowns: {}", 459 * 4)), "{out}");
     assert!(out.contains("equations"), "{out}");
     let sequence = out.split("step sequence:").nth(1).unwrap_or_else(|| panic!("no step sequence in\n{out}"));
-    for plugin in ["quasi_static", "faer_lu"] {
+    for plugin in ["quasi_static", "faer_ldlt"] {
         assert!(sequence.contains(plugin), "step sequence does not name {plugin}:\n{out}");
     }
     assert!(out.contains("log_strain_elastic"), "{out}");
@@ -195,7 +195,7 @@ fn plugins_lists_and_describes() {
     let o = strata(["plugins"]);
     assert_status(&o, 0);
     let out = stdout(&o);
-    for name in ["log_strain_elastic", "quasi_static", "alpha_bossak", "faer_lu"] {
+    for name in ["log_strain_elastic", "quasi_static", "alpha_bossak", "faer_lu", "faer_ldlt"] {
         assert!(out.lines().any(|l| l.split_whitespace().nth(1) == Some(name)), "{name} not listed:\n{out}");
     }
 

@@ -11,6 +11,7 @@
 //! | integrator | `quasi_static` | [`quasi_static`] |
 //! | integrator | `alpha_bossak` | [`alpha_bossak`] |
 //! | linear solver | `faer_lu` | `strata::solver::FaerLu` |
+//! | linear solver | `faer_ldlt` | `strata::solver::FaerLdlt` |
 
 pub mod aging;
 pub mod alpha_bossak;
@@ -79,6 +80,12 @@ impl Plugin for BuiltinPlugins {
              the pattern does not change.",
             vec![],
             Factory::LinearSolver(Box::new(|_| Ok(Box::new(strata::solver::FaerLu::new())))),
+        );
+        registry.register(
+            "faer_ldlt",
+            "Sparse direct LDLT (faer, AMD ordering, no pivoting) for the symmetric quasi-definite mixed u-p              matrix, with symbolic reuse; falls back to LU when the matrix is unsymmetric or a solve is inaccurate.",
+            vec![],
+            Factory::LinearSolver(Box::new(|_| Ok(Box::new(strata::solver::FaerLdlt::new())))),
         );
     }
 }

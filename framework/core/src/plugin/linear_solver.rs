@@ -17,6 +17,8 @@ pub struct LinearSolverStats {
     pub numeric_seconds: f64,
     /// Seconds spent in triangular solves.
     pub solve_seconds: f64,
+    /// Factorizations that fell back to a more general method (e.g. LDLᵀ → LU).
+    pub lu_fallbacks: usize,
 }
 
 /// Solves `A x = b` for the (generally unsymmetric, indefinite) effective matrix of a Newton

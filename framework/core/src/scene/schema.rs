@@ -10,6 +10,11 @@ pub struct Scene {
     /// Free-text title.
     #[serde(default)]
     pub title: String,
+    /// Plugin libraries (shared objects with the C ABI of `strata-dylib`), relative to the scene
+    /// file; loaded before the rest of the scene is validated, their laws registered under the
+    /// names they export.
+    #[serde(default)]
+    pub libraries: Vec<String>,
     /// The domain.
     pub mesh: MeshSpec,
     /// Materials by name.
@@ -175,7 +180,7 @@ fn default_integrator() -> String {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSpec {
-    /// Registry name of the linear solver.
+    /// Registry name of the linear solver (default `faer_ldlt`, which falls back to LU by itself).
     #[serde(default = "default_linear")]
     pub linear: String,
     /// Relative tolerance of residual and increment norms.
@@ -196,7 +201,7 @@ pub struct SolverSpec {
 }
 
 fn default_linear() -> String {
-    "faer_lu".into()
+    "faer_ldlt".into()
 }
 fn default_rtol() -> f64 {
     1e-8
