@@ -91,17 +91,12 @@ impl LinearSolver for FaerLu {
         let b = rhs.to_vec();
         let column = faer::ColMut::from_slice_mut(rhs);
         lu.solve_in_place(column.as_mat_mut());
-        let mut ax = vec![0.0; n];
-        self.pattern.as_ref().expect("analysed").multiply(&self.values, rhs, &mut ax);
         self.stats.solves += 1;
         self.stats.solve_seconds += start.elapsed().as_secs_f64();
-        let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
-        let b_norm = norm(&mut b.iter().copied());
-        let r_norm = norm(&mut ax.iter().zip(&b).map(|(a, b)| a - b));
-        if rhs.iter().any(|v| !v.is_finite()) || r_norm > SOLVE_RESIDUAL_LIMIT * b_norm {
+        let residual = self.pattern.as_ref().expect("analysed").relative_residual(&self.values, rhs, &b);
+        if residual > SOLVE_RESIDUAL_LIMIT {
             return Err(format!(
-                "the matrix is singular ({n} equations; relative residual of the solve {:.1e})",
-                r_norm / b_norm.max(f64::MIN_POSITIVE)
+                "the matrix is singular ({n} equations; relative residual of the solve {residual:.1e})"
             ));
         }
         Ok(())

@@ -152,13 +152,9 @@ impl LinearSolver for FaerLdlt {
             par,
             MemStack::new(&mut buffer),
         );
-        let mut ax = vec![0.0; rhs.len()];
-        pattern.multiply(&self.values, rhs, &mut ax);
         self.stats.solves += 1;
         self.stats.solve_seconds += start.elapsed().as_secs_f64();
-        let b_norm = b.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let r_norm = ax.iter().zip(&b).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-        if rhs.iter().all(|v| v.is_finite()) && r_norm <= SOLVE_RESIDUAL_LIMIT * b_norm {
+        if pattern.relative_residual(&self.values, rhs, &b) <= SOLVE_RESIDUAL_LIMIT {
             return Ok(());
         }
         // A wrong-signed or tiny pivot (not quasi-definite here): redo with LU.

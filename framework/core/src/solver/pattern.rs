@@ -48,6 +48,19 @@ impl SparsePattern {
         rows.binary_search(&row).ok().map(|k| start + k)
     }
 
+    /// Relative residual `|A x - b| / |b|` of a solution `x` (0 for `b = 0` and `A x = 0`), or
+    /// infinity if `x` is not finite: the accuracy check of the direct solvers.
+    pub fn relative_residual(&self, values: &[f64], x: &[f64], b: &[f64]) -> f64 {
+        if x.iter().any(|v| !v.is_finite()) {
+            return f64::INFINITY;
+        }
+        let mut ax = vec![0.0; self.n];
+        self.multiply(values, x, &mut ax);
+        let r = ax.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if r == 0.0 { 0.0 } else { r / b_norm }
+    }
+
     /// `y = A x` for values on this pattern.
     pub fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
