@@ -96,9 +96,6 @@ impl Simulation {
                 model.mesh.block_names.len()
             ));
         }
-        if plugins.integrator.has_inertia() && model.materials.is_empty() {
-            return Err("inertia needs a material density".into());
-        }
         let dim = model.mesh.dim;
         let n_nodes = model.mesh.n_nodes();
         let n_cells = model.mesh.n_cells();
