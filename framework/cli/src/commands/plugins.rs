@@ -1,10 +1,15 @@
 //! `strata plugins [NAME]`: the registry and the parameter schemas.
 
 use crate::Failure;
+use std::path::PathBuf;
+use strata::plugin::Registry;
 
-/// Lists every registered plugin, or prints the parameter table of `name`.
-pub fn plugins(name: Option<&str>) -> Result<(), Failure> {
-    let registry = strata_builtin::builtin_registry();
+/// Lists every registered plugin (after loading `libraries`), or prints the parameter table of
+/// `name`.
+pub fn plugins(name: Option<&str>, libraries: &[PathBuf], mut registry: Registry) -> Result<(), Failure> {
+    for library in libraries {
+        registry.load_library(library).map_err(|message| Failure { status: 2, message })?;
+    }
     let Some(name) = name else {
         println!("{:<14} {:<22} {:<16} description", "kind", "name", "group");
         for (kind, info) in registry.list() {

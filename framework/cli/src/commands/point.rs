@@ -3,7 +3,8 @@
 use crate::Failure;
 use clap::Args;
 use std::path::PathBuf;
-use strata::point::{PointPath, drive, load_material, write_csv};
+use strata::plugin::Registry;
+use strata::point::{PointPath, drive, load_material_with_libraries, write_csv};
 
 /// Options of `strata point`.
 #[derive(Args)]
@@ -101,10 +102,9 @@ fn build_path(a: &PointArgs) -> Result<(PointPath, f64, usize), Failure> {
 
 /// Runs the point driver: invalid options or material file → status 2, material failure or
 /// output error → status 1.
-pub fn point(a: &PointArgs) -> Result<(), Failure> {
+pub fn point(a: &PointArgs, mut registry: Registry) -> Result<(), Failure> {
     let (path, duration, steps) = build_path(a)?;
-    let registry = strata_builtin::builtin_registry();
-    let (spec, model) = load_material(&a.material, &registry).map_err(|e| invalid(e.to_string()))?;
+    let (spec, model) = load_material_with_libraries(&a.material, &mut registry).map_err(|e| invalid(e.to_string()))?;
     let records = drive(&*model, &path, duration, steps)
         .map_err(|e| Failure { status: 1, message: format!("{} on `--path {}`: {e}", spec.law, path.name()) })?;
     let fields = model.new_block(0).state_fields();

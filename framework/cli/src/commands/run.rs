@@ -5,6 +5,7 @@ use crate::progress::Progress;
 use std::path::{Path, PathBuf};
 use strata::engine::{Observer, RunError, Simulation, StepFailure, StepReport, run as run_scene};
 use strata::output::RunWriter;
+use strata::plugin::Registry;
 
 /// Default output directory: `out/<stem>/`, with the parent directory's name for files called
 /// `scene.toml` (so `examples/01_elastic_wall/scene.toml` → `out/01_elastic_wall/`).
@@ -43,8 +44,8 @@ impl Observer for CliObserver {
 }
 
 /// Runs a scene.
-pub fn run(path: &Path, out: Option<PathBuf>, overrides: &[String]) -> Result<(), Failure> {
-    let built = super::build_scene(path, overrides)?;
+pub fn run(path: &Path, out: Option<PathBuf>, overrides: &[String], registry: Registry) -> Result<(), Failure> {
+    let built = super::build_scene(path, overrides, registry)?;
     let dir = out.unwrap_or_else(|| default_out(path));
     let end = built.control.end_time;
     let mut observer = CliObserver {

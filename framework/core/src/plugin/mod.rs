@@ -16,6 +16,8 @@ pub use material::{
     LawBlock, MaterialBlock, MaterialFailure, MaterialLaw, MaterialModel, Moduli, NamedLaw, PointResponse, StateField,
     StressPointInput, StressUpdate,
 };
-pub use registry::{Factory, MaterialContext, ParamSpec, Params, Plugin, PluginInfo, PluginKind, Registry};
+pub use registry::{
+    Factory, LibraryLoader, MaterialContext, ParamSpec, Params, Plugin, PluginInfo, PluginKind, Registry,
+};
 pub use remesher::{RemeshReport, Remeshed, Remesher};
 pub use tying::{LinearConstraints, TiedDof, Tying};

@@ -347,11 +347,17 @@ pub trait Plugin {
     fn register(&self, registry: &mut Registry);
 }
 
+/// Loads the plugin library at a path into a registry (registering its laws). The core knows no
+/// library format: `strata-dylib` installs its C-ABI loader with [`Registry::set_library_loader`].
+pub type LibraryLoader = Arc<dyn Fn(&std::path::Path, &mut Registry) -> Result<(), String> + Send + Sync>;
+
 /// Maps `(kind, name)` to a factory and its schema.
 #[derive(Default)]
 pub struct Registry {
     entries: BTreeMap<(PluginKind, &'static str), (PluginInfo, Factory)>,
     current_group: String,
+    library_loader: Option<LibraryLoader>,
+    libraries: Vec<std::path::PathBuf>,
 }
 
 impl Registry {
@@ -378,6 +384,41 @@ impl Registry {
     ) {
         let info = PluginInfo { name, group: self.current_group.clone(), description, params };
         self.entries.insert((factory.kind(), name), (info, factory));
+    }
+
+    /// Installs the loader of plugin libraries used by [`Registry::load_library`] (scenes' and
+    /// material files' `libraries` key).
+    pub fn set_library_loader(&mut self, loader: LibraryLoader) -> &mut Self {
+        self.library_loader = Some(loader);
+        self
+    }
+
+    /// Loads the plugin library at `path` with the installed loader, registering its laws; a
+    /// library already loaded into this registry (same canonical path) is not loaded again.
+    pub fn load_library(&mut self, path: &std::path::Path) -> Result<(), String> {
+        if self.has_library(path) {
+            return Ok(());
+        }
+        let loader = self.library_loader.clone().ok_or_else(|| {
+            format!(
+                "cannot load plugin library {}: this program has no library loader (a program using the \
+                 strata crate installs one with strata_dylib::install; the strata binary has it)",
+                path.display()
+            )
+        })?;
+        loader(path, self)?;
+        self.libraries.push(canonical(path));
+        Ok(())
+    }
+
+    /// Whether the library at `path` has been loaded into this registry.
+    pub fn has_library(&self, path: &std::path::Path) -> bool {
+        self.libraries.contains(&canonical(path))
+    }
+
+    /// The libraries loaded into this registry (canonical paths), in loading order.
+    pub fn libraries(&self) -> &[std::path::PathBuf] {
+        &self.libraries
     }
 
     /// All registered factories, sorted by kind and name.
@@ -448,6 +489,11 @@ impl Registry {
             _ => unreachable!("entries are keyed by kind"),
         }
     }
+}
+
+/// The canonical form of `path` when it exists, else `path` itself.
+fn canonical(path: &std::path::Path) -> std::path::PathBuf {
+    path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //!
 //! ```toml
 //! law = "log_strain_elastic"        # registry name of the material law
+//! libraries = ["libmy_laws.so"]     # optional: plugin libraries (C ABI), relative to this file
 //! viscoplasticity = true            # optional (default true): effects.viscoplasticity of a scene
 //!
 //! [parameters]                      # validated against the law's schema
@@ -29,6 +30,10 @@ use std::sync::Arc;
 pub struct MaterialFile {
     /// Registry name of the material law.
     pub law: String,
+    /// Plugin libraries (C ABI of `strata-dylib`), relative to the material file; loaded before
+    /// the law is looked up ([`load_material_libraries`]).
+    #[serde(default)]
+    pub libraries: Vec<String>,
     /// Parameters, validated against the law's schema.
     #[serde(default)]
     pub parameters: toml::Table,
@@ -49,14 +54,26 @@ pub fn parse_material_file(text: &str, file: &str) -> Result<MaterialFile, Scene
     serde_path_to_error::deserialize(de).map_err(|e| crate::scene::describe(file, &e))
 }
 
+/// Loads the plugin libraries of `spec` (read from `file`, relative to `dir`) into `registry`.
+pub fn load_material_libraries(
+    spec: &MaterialFile,
+    file: &str,
+    dir: &Path,
+    registry: &mut Registry,
+) -> Result<(), SceneError> {
+    crate::scene::load_libraries(&spec.libraries, file, dir, registry)
+}
+
 /// Builds the configured law of `spec` (read from `file`; relative path parameters resolved
-/// against `dir`), exactly as a scene builds one of its materials.
+/// against `dir`), exactly as a scene builds one of its materials. Its `libraries` must have been
+/// loaded into `registry` ([`load_material_libraries`]).
 pub fn build_material(
     spec: &MaterialFile,
     file: &str,
     dir: &Path,
     registry: &Registry,
 ) -> Result<Arc<dyn MaterialModel>, SceneError> {
+    crate::scene::check_libraries_loaded(&spec.libraries, dir, registry).map_err(|m| SceneError::new(file, m))?;
     crate::scene::build_material(
         registry,
         &spec.law,
@@ -69,11 +86,26 @@ pub fn build_material(
     .map_err(|m| SceneError::new(file, m))
 }
 
-/// Reads, validates and builds the material file at `path`.
+/// Reads, validates and builds the material file at `path` (its `libraries` must already be
+/// loaded into `registry`; [`load_material_with_libraries`] loads them).
 pub fn load_material(path: &Path, registry: &Registry) -> Result<(MaterialFile, Arc<dyn MaterialModel>), SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, format!("cannot read: {e}")))?;
     let spec = parse_material_file(&text, &file)?;
+    let model = build_material(&spec, &file, &scene_dir(path), registry)?;
+    Ok((spec, model))
+}
+
+/// Reads the material file at `path`, loads its `libraries` into `registry`, then validates and
+/// builds the law.
+pub fn load_material_with_libraries(
+    path: &Path,
+    registry: &mut Registry,
+) -> Result<(MaterialFile, Arc<dyn MaterialModel>), SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, format!("cannot read: {e}")))?;
+    let spec = parse_material_file(&text, &file)?;
+    load_material_libraries(&spec, &file, &scene_dir(path), registry)?;
     let model = build_material(&spec, &file, &scene_dir(path), registry)?;
     Ok((spec, model))
 }
@@ -139,6 +171,31 @@ mod tests {
         assert!(e.message.contains("aging") && e.message.contains("params"), "{e}");
         let e = build("law = \"test_law\"\n[parameters\n").err().unwrap();
         assert!(e.message.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn libraries_need_a_loader_and_must_be_loaded() {
+        let e = build("law = \"test_law\"\nlibraries = [\"libx.so\"]\n[parameters]\nmu = 2\n").err().unwrap();
+        assert!(e.message.contains("`libraries[0]` = \"libx.so\" is not loaded"), "{e}");
+        let spec = parse_material_file("law = \"test_law\"\nlibraries = [\"libx.so\"]\n", "M.toml").unwrap();
+        let mut r = registry();
+        let e = load_material_libraries(&spec, "M.toml", Path::new("/data/dir"), &mut r).unwrap_err();
+        assert!(e.message.contains("`libraries[0]`") && e.message.contains("no library loader"), "{e}");
+        // A loader registers the library's laws; the same library is loaded once.
+        let calls = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let counter = calls.clone();
+        r.set_library_loader(Arc::new(move |path, _registry| {
+            counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            assert!(path.ends_with("libx.so"));
+            Ok(())
+        }));
+        load_material_libraries(&spec, "M.toml", Path::new("/data/dir"), &mut r).unwrap();
+        load_material_libraries(&spec, "M.toml", Path::new("/data/dir"), &mut r).unwrap();
+        assert_eq!(calls.load(std::sync::atomic::Ordering::SeqCst), 1);
+        let spec =
+            parse_material_file("law = \"test_law\"\nlibraries = [\"libx.so\"]\n[parameters]\nmu = 2\n", "M.toml")
+                .unwrap();
+        assert!(build_material(&spec, "M.toml", Path::new("/data/dir"), &r).is_ok());
     }
 
     #[test]

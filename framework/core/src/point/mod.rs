@@ -13,5 +13,8 @@ mod material_file;
 mod path;
 
 pub use driver::{PointRecord, csv_header, drive, write_csv};
-pub use material_file::{MaterialFile, build_material, load_material, parse_material_file};
+pub use material_file::{
+    MaterialFile, build_material, load_material, load_material_libraries, load_material_with_libraries,
+    parse_material_file,
+};
 pub use path::{PointPath, TABLE_HEADER};

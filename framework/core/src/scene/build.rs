@@ -65,12 +65,44 @@ pub struct BuiltScene {
     pub plugin_names: Vec<(String, String)>,
 }
 
-/// Builds the run of `scene` (read from `file`, relative paths resolved against `dir`).
+/// Loads the plugin libraries named by `libraries` (the `libraries` key of a scene or material
+/// file `file`; relative paths resolved against `dir`) into `registry` with its installed loader
+/// ([`Registry::set_library_loader`]). Errors name the key, the library file and the cause.
+pub fn load_libraries(libraries: &[String], file: &str, dir: &Path, registry: &mut Registry) -> Result<(), SceneError> {
+    for (i, library) in libraries.iter().enumerate() {
+        registry
+            .load_library(&dir.join(library))
+            .map_err(|e| SceneError::new(file, format!("`libraries[{i}]` = \"{library}\": {e}")))?;
+    }
+    Ok(())
+}
+
+/// Checks that every library of `libraries` is loaded into `registry`.
+pub(crate) fn check_libraries_loaded(libraries: &[String], dir: &Path, registry: &Registry) -> Result<(), String> {
+    for (i, library) in libraries.iter().enumerate() {
+        if !registry.has_library(&dir.join(library)) {
+            return Err(format!(
+                "`libraries[{i}]` = \"{library}\" is not loaded into the registry: call \
+                 strata::scene::load_libraries before building (the strata binary does)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Builds the run of `scene` (read from `file`, relative paths resolved against `dir`). The
+/// scene's `libraries` must have been loaded into `registry` ([`load_libraries`]).
 pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Result<BuiltScene, SceneError> {
     let err = |m: String| SceneError::new(file, m);
+    check_libraries_loaded(&scene.libraries, dir, registry).map_err(err)?;
     let mesh = build_mesh(&scene.mesh, dir).map_err(err)?;
     let dim = mesh.dim;
-    let mut plugin_names = Vec::new();
+    let mut plugin_names: Vec<(String, String)> = scene
+        .libraries
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (format!("library {i}"), dir.join(l).display().to_string()))
+        .collect();
 
     // Materials, one per block, every block covered exactly once.
     let mut materials: Vec<Option<Arc<dyn crate::plugin::MaterialModel>>> = vec![None; mesh.block_names.len()];
@@ -500,4 +532,39 @@ fn build_probe(mesh: &Mesh, p: &ProbeSpec, key: &str) -> Result<Probe, String> {
         }
     };
     Ok(Probe { name: p.name.clone(), quantity, point })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str = "libraries = [\"plugins/libx.so\"]\n\
+        [mesh]\ngenerator = \"rectangle\"\nsize = [1.0, 1.0]\ndivisions = [1, 1]\n\
+        [materials.m]\nlaw = \"x_law\"\nblocks = [\"domain\"]\n\
+        [time]\nend = 1.0\ndt = 1.0\n";
+
+    /// `build` refuses a scene whose libraries were not loaded into the registry, and
+    /// `load_libraries` needs a loader; errors name the file, the key and the library.
+    #[test]
+    fn libraries_must_be_loaded_before_build() {
+        let scene = crate::scene::parse_scene(SCENE, "s.toml", &[]).unwrap();
+        let dir = Path::new("/scenes");
+        let mut registry = Registry::new();
+        let e = build(&scene, "s.toml", dir, &registry).err().unwrap();
+        assert_eq!(e.file, "s.toml");
+        assert!(e.message.starts_with("`libraries[0]` = \"plugins/libx.so\" is not loaded"), "{e}");
+        let e = load_libraries(&scene.libraries, "s.toml", dir, &mut registry).unwrap_err();
+        assert!(e.message.contains("`libraries[0]` = \"plugins/libx.so\": cannot load plugin library"), "{e}");
+        assert!(e.message.contains("/scenes/plugins/libx.so") && e.message.contains("no library loader"), "{e}");
+        // A loader that fails: its message is kept, and the library is not marked as loaded.
+        registry.set_library_loader(Arc::new(|path, _| Err(format!("{}: no such file", path.display()))));
+        let e = load_libraries(&scene.libraries, "s.toml", dir, &mut registry).unwrap_err();
+        assert!(e.message.ends_with("/scenes/plugins/libx.so: no such file"), "{e}");
+        assert!(registry.libraries().is_empty());
+        // Once loaded, `build` goes on to the next check (here: the unknown law).
+        registry.set_library_loader(Arc::new(|_, _| Ok(())));
+        load_libraries(&scene.libraries, "s.toml", dir, &mut registry).unwrap();
+        let e = build(&scene, "s.toml", dir, &registry).err().unwrap();
+        assert!(e.message.contains("no material plugin named `x_law`"), "{e}");
+    }
 }

@@ -10,7 +10,8 @@ mod overrides;
 mod plan;
 mod schema;
 
-pub use build::{BuiltScene, Probe, ProbeQuantity, build, build_material};
+pub(crate) use build::check_libraries_loaded;
+pub use build::{BuiltScene, Probe, ProbeQuantity, build, build_material, load_libraries};
 pub(crate) use load::describe;
 pub use load::{SceneError, load_scene, parse_scene, scene_dir};
 pub use overrides::apply_override;

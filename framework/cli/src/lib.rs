@@ -1,0 +1,116 @@
+//! # strata-cli
+//!
+//! The `strata` command line (run, check, plugins, point, study) as a library, so that a user crate with
+//! compiled-in plugins gets the same commands with its own registry:
+//!
+//! ```no_run
+//! use std::process::ExitCode;
+//!
+//! fn main() -> ExitCode {
+//!     strata_cli::main_with(|| {
+//!         let registry = strata_cli::default_registry(); // built-ins + the plugin-library loader
+//!         // registry.add_plugin(&MyPlugins);
+//!         registry
+//!     })
+//! }
+//! ```
+//!
+//! Exit status: 0 success, 1 a run that stopped (diverged, output failure), 2 invalid input.
+
+mod commands;
+mod progress;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use strata::plugin::Registry;
+
+#[derive(Parser)]
+#[command(name = "strata", version, about = "Simulate 3D concrete printing with the particle finite element method")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene: writes result.pvd + steps/*.vtu, history.csv and summary.json.
+    Run {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Output directory (default: out/<scene stem>/, or out/<parent dir>/ for scene.toml).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scene value by its dotted key path, e.g. --set time.dt=0.5 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
+    /// Validate a scene without running it and print the plan.
+    Check {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Override a scene value by its dotted key path (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
+    /// List the plugins, or print one plugin's parameter table.
+    Plugins {
+        /// Plugin name.
+        name: Option<String>,
+        /// Load this plugin library (C ABI, see docs/plugins.md) first (repeatable).
+        #[arg(long = "library", value_name = "FILE")]
+        libraries: Vec<PathBuf>,
+    },
+    /// Drive one material point along a deformation-gradient path and write its response as CSV.
+    Point(commands::point::PointArgs),
+    /// Run a parameter study scripted in rhai (docs/studies.md); resumes completed runs.
+    Study {
+        /// Study script (`.rhai`).
+        script: PathBuf,
+        /// Runs at a time (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Output directory (default: out/<script stem>/, or out/<parent dir>/ for study.rhai).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Plot METRIC against PARAM into <out>/<metric>_vs_<param>.svg.
+        #[arg(long, value_name = "METRIC:PARAM")]
+        plot: Option<String>,
+    },
+}
+
+/// A failure with its exit status.
+pub struct Failure {
+    /// 1: the run stopped; 2: invalid input.
+    pub status: u8,
+    /// What to print.
+    pub message: String,
+}
+
+/// The registry of the `strata` binary: the built-in plugins, with the loader of plugin
+/// libraries installed (scenes' and material files' `libraries = [...]`).
+pub fn default_registry() -> Registry {
+    let mut registry = strata_builtin::builtin_registry();
+    strata_dylib::install(&mut registry);
+    registry
+}
+
+/// Parses the command line and runs it with the registries made by `registry` (called once per
+/// command); returns the exit status.
+pub fn main_with(registry: impl Fn() -> Registry + Sync) -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { scene, out, overrides } => commands::run::run(&scene, out, &overrides, registry()),
+        Command::Check { scene, overrides } => commands::check::check(&scene, &overrides, registry()),
+        Command::Plugins { name, libraries } => commands::plugins::plugins(name.as_deref(), &libraries, registry()),
+        Command::Point(args) => commands::point::point(&args, registry()),
+        Command::Study { script, jobs, out, plot } => commands::study::study(script, jobs, out, plot, &registry),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.status)
+        }
+    }
+}
