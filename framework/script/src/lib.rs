@@ -57,17 +57,7 @@ impl StudyOptions {
 /// Default output directory of a study: `out/<script stem>/`, or `out/<parent dir>/` for a
 /// script named `study.rhai` (`examples/02_wall_study/study.rhai` → `out/02_wall_study/`).
 pub fn default_out(script: &Path) -> PathBuf {
-    let stem = script.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "study".into());
-    let name = if stem == "study" {
-        script
-            .canonicalize()
-            .ok()
-            .and_then(|p| p.parent().and_then(|d| d.file_name()).map(|n| n.to_string_lossy().into_owned()))
-            .unwrap_or(stem)
-    } else {
-        stem
-    };
-    PathBuf::from("out").join(name)
+    strata::output::default_out_dir(script, "study")
 }
 
 /// Parses a `--plot METRIC:PARAM` argument.

@@ -10,17 +10,7 @@ use strata::plugin::Registry;
 /// Default output directory: `out/<stem>/`, with the parent directory's name for files called
 /// `scene.toml` (so `examples/01_elastic_wall/scene.toml` → `out/01_elastic_wall/`).
 fn default_out(scene: &Path) -> PathBuf {
-    let stem = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "run".into());
-    let name = if stem == "scene" {
-        scene
-            .canonicalize()
-            .ok()
-            .and_then(|p| p.parent().and_then(|d| d.file_name()).map(|n| n.to_string_lossy().into_owned()))
-            .unwrap_or(stem)
-    } else {
-        stem
-    };
-    PathBuf::from("out").join(name)
+    strata::output::default_out_dir(scene, "scene")
 }
 
 /// Writer and progress display together.

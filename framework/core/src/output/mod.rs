@@ -2,6 +2,7 @@
 //! Every file but the append-only history is written atomically (temporary file + rename).
 
 mod atomic;
+mod directory;
 mod fields;
 mod history;
 mod pvd;
@@ -10,6 +11,7 @@ mod summary;
 mod vtu;
 
 pub use atomic::write_atomic;
+pub use directory::default_out_dir;
 pub use fields::step_fields;
 pub use history::History;
 pub use pvd::PvdSeries;

@@ -45,13 +45,7 @@ impl LinearSolver for FaerLu {
 
     fn analyze(&mut self, pattern: &SparsePattern) -> Result<(), String> {
         let start = Instant::now();
-        let structure = SymbolicSparseColMat::new_checked(
-            pattern.n,
-            pattern.n,
-            pattern.col_ptr.clone(),
-            None,
-            pattern.row_idx.clone(),
-        );
+        let structure = pattern.to_faer();
         let symbolic =
             SymbolicLu::try_new(structure.as_ref()).map_err(|e| format!("symbolic LU analysis failed: {e:?}"))?;
         self.structure = Some(structure);

@@ -68,13 +68,7 @@ impl LinearSolver for FaerLdlt {
 
     fn analyze(&mut self, pattern: &SparsePattern) -> Result<(), String> {
         let start = Instant::now();
-        let structure = SymbolicSparseColMat::new_checked(
-            pattern.n,
-            pattern.n,
-            pattern.col_ptr.clone(),
-            None,
-            pattern.row_idx.clone(),
-        );
+        let structure = pattern.to_faer();
         let symbolic =
             factorize_symbolic_cholesky(structure.as_ref(), Side::Lower, SymmetricOrdering::Amd, Default::default())
                 .map_err(|e| format!("symbolic LDLT analysis failed: {e:?}"))?;

@@ -36,6 +36,17 @@ impl SparsePattern {
         Self { n, col_ptr, row_idx }
     }
 
+    /// The pattern as faer's symbolic CSC structure.
+    pub fn to_faer(&self) -> faer::sparse::SymbolicSparseColMat<usize> {
+        faer::sparse::SymbolicSparseColMat::new_checked(
+            self.n,
+            self.n,
+            self.col_ptr.clone(),
+            None,
+            self.row_idx.clone(),
+        )
+    }
+
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
