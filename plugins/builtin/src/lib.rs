@@ -83,7 +83,7 @@ impl Plugin for BuiltinPlugins {
         );
         registry.register(
             "faer_ldlt",
-            "Sparse direct LDLT (faer, AMD ordering, no pivoting) for the symmetric quasi-definite mixed u-p              matrix, with symbolic reuse; falls back to LU when the matrix is unsymmetric or a solve is inaccurate.",
+            "Sparse direct LDLT (faer, AMD ordering, no pivoting) for the symmetric quasi-definite mixed u-p matrix, with symbolic reuse; falls back to LU when the matrix is unsymmetric or a solve is inaccurate.",
             vec![],
             Factory::LinearSolver(Box::new(|_| Ok(Box::new(strata::solver::FaerLdlt::new())))),
         );

@@ -33,9 +33,25 @@ pub fn plugins(name: Option<&str>, libraries: &[PathBuf], mut registry: Registry
             println!("no parameters");
             continue;
         }
-        println!("{:<16} {:<8} {:<22} {:<10} description", "parameter", "unit", "allowed", "default");
+        let width = |f: &dyn Fn(&strata::plugin::ParamSpec) -> String, title: &str| {
+            info.params.iter().map(|p| f(p).chars().count()).chain([title.len()]).max().unwrap_or(0)
+        };
+        let (wn, wu, wa, wd) = (
+            width(&|p| p.name.to_string(), "parameter"),
+            width(&|p| p.unit.to_string(), "unit"),
+            width(&|p| p.allowed(), "allowed"),
+            width(&|p| p.default_text(), "default"),
+        );
+        println!("{:<wn$} {:<wu$} {:<wa$} {:<wd$} description", "parameter", "unit", "allowed", "default");
         for p in &info.params {
-            println!("{:<16} {:<8} {:<22} {:<10} {}", p.name, p.unit, p.allowed(), p.default_text(), p.description);
+            println!(
+                "{:<wn$} {:<wu$} {:<wa$} {:<wd$} {}",
+                p.name,
+                p.unit,
+                p.allowed(),
+                p.default_text(),
+                p.description
+            );
         }
     }
     Ok(())
