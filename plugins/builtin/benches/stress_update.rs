@@ -36,28 +36,9 @@ fn ns_per_call<L: MaterialLaw>(law: &L, f: Matrix3<f64>, dt: f64, age: f64, tang
 
 fn main() {
     let elastic = LogStrainElastic { bulk_modulus: 65.08e3, shear_modulus: 30.04e3, density: 2070.0 };
-    let concrete = FreshConcrete {
-        bulk_modulus: 65.08e3,
-        shear_modulus: 30.04e3,
-        density: 2070.0,
-        yield_stress: 600.0,
-        viscosity: 50.0,
-        friction: 0.0,
-        dilatancy: 0.0,
-        aging: None,
-        viscoplastic: true,
-    };
-    let aging = FreshConcrete {
-        aging: Some(Arc::new(BilinearThixotropy {
-            dynamic_yield_stress: 600.0,
-            reflocculation_rate: 5.0,
-            switch_time: 120.0,
-            structuration_rate: 0.5,
-            modulus_rate: 1.0 / 3905.0,
-            viscosity: 50.0,
-        })),
-        ..concrete.clone()
-    };
+    let concrete = FreshConcrete::with_default_parameters();
+    let aging =
+        FreshConcrete { aging: Some(Arc::new(BilinearThixotropy::with_default_parameters())), ..concrete.clone() };
     let small = Matrix3::new(1.001, 0.0005, 0.0, 0.0, 0.9995, 0.0002, 0.0, 0.0, 1.0);
     let large = Matrix3::new(1.05, 0.03, 0.0, 0.01, 0.97, 0.02, 0.0, 0.0, 1.0);
     let mut rows = Vec::new();

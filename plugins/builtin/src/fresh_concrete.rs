@@ -67,7 +67,34 @@ pub struct FreshConcreteState {
     pub yielded: bool,
 }
 
+/// Bulk modulus at deposition of Wolfs, Bos & Salet 2018 (`E0` = 78.1 kPa, ν = 0.3), Pa.
+pub const WOLFS_2018_BULK_MODULUS: f64 = 65.08e3;
+/// Shear modulus at deposition of Wolfs, Bos & Salet 2018, Pa.
+pub const WOLFS_2018_SHEAR_MODULUS: f64 = 30.04e3;
+/// Density of Wolfs, Bos & Salet 2018, kg/m³.
+pub const WOLFS_2018_DENSITY: f64 = 2070.0;
+/// Placeholder yield stress of a printable mortar (shared/reference/parameters.md), Pa.
+pub const PLACEHOLDER_YIELD_STRESS: f64 = 600.0;
+/// Placeholder plastic viscosity of a printable mortar (shared/reference/parameters.md), Pa·s.
+pub const PLACEHOLDER_VISCOSITY: f64 = 50.0;
+
 impl FreshConcrete {
+    /// The registry defaults: Wolfs 2018 moduli and density, placeholder `τ0` and `η`, von
+    /// Mises, no aging, flow on.
+    pub fn with_default_parameters() -> Self {
+        Self {
+            bulk_modulus: WOLFS_2018_BULK_MODULUS,
+            shear_modulus: WOLFS_2018_SHEAR_MODULUS,
+            density: WOLFS_2018_DENSITY,
+            yield_stress: PLACEHOLDER_YIELD_STRESS,
+            viscosity: PLACEHOLDER_VISCOSITY,
+            friction: 0.0,
+            dilatancy: 0.0,
+            aging: None,
+            viscoplastic: true,
+        }
+    }
+
     fn phi(&self, age: f64) -> f64 {
         self.aging.as_ref().map_or(1.0, |a| a.modulus_factor(age))
     }
@@ -221,17 +248,17 @@ pub fn register(registry: &mut Registry) {
         vec![
             ParamSpec::number("bulk_modulus", "Pa", "K0, bulk modulus at deposition")
                 .positive()
-                .default_number(65.08e3),
+                .default_number(WOLFS_2018_BULK_MODULUS),
             ParamSpec::number("shear_modulus", "Pa", "G0, shear modulus at deposition")
                 .positive()
-                .default_number(30.04e3),
-            ParamSpec::number("density", "kg/m^3", "mass density").positive().default_number(2070.0),
+                .default_number(WOLFS_2018_SHEAR_MODULUS),
+            ParamSpec::number("density", "kg/m^3", "mass density").positive().default_number(WOLFS_2018_DENSITY),
             ParamSpec::number("yield_stress", "Pa", "τ0 when the aging law defines none")
                 .non_negative()
-                .default_number(600.0),
+                .default_number(PLACEHOLDER_YIELD_STRESS),
             ParamSpec::number("viscosity", "Pa s", "plastic viscosity η when the aging law defines none")
                 .non_negative()
-                .default_number(50.0),
+                .default_number(PLACEHOLDER_VISCOSITY),
             ParamSpec::choice("yield_criterion", "yield function", &["von_mises", "drucker_prager"])
                 .default_word("von_mises"),
             ParamSpec::number("friction", "1", "α of the Drucker–Prager yield function (drucker_prager only)")

@@ -10,20 +10,10 @@ fn elastic() -> LogStrainElastic {
     LogStrainElastic { bulk_modulus: 65.08e3, shear_modulus: 30.04e3, density: 2070.0 }
 }
 
-/// Von Mises Bingham law with placeholder τ0 = 600 Pa, η = 50 Pa·s: the 10 % increments of the
-/// suite yield (q^tr ≈ 3G·0.1 ≫ √3 τ0), the 0.1 % ones do not.
+/// Von Mises Bingham law with the registry defaults (placeholder τ0 = 600 Pa, η = 50 Pa·s): the
+/// 10 % increments of the suite yield (q^tr ≈ 3G·0.1 ≫ √3 τ0), the 0.1 % ones do not.
 fn von_mises() -> FreshConcrete {
-    FreshConcrete {
-        bulk_modulus: 65.08e3,
-        shear_modulus: 30.04e3,
-        density: 2070.0,
-        yield_stress: 600.0,
-        viscosity: 50.0,
-        friction: 0.0,
-        dilatancy: 0.0,
-        aging: None,
-        viscoplastic: true,
-    }
+    FreshConcrete::with_default_parameters()
 }
 
 /// Non-associative Drucker–Prager variant (α ≠ β: unsymmetric tangent) of an older concrete
@@ -33,19 +23,9 @@ fn drucker_prager() -> FreshConcrete {
     FreshConcrete { friction: 0.2, dilatancy: 0.1, yield_stress: 3000.0, ..von_mises() }
 }
 
-/// With bilinear thixotropy and growing moduli, at an age of 100 s.
+/// With bilinear thixotropy (registry defaults) and growing moduli, at an age of 100 s.
 fn aging() -> FreshConcrete {
-    FreshConcrete {
-        aging: Some(Arc::new(BilinearThixotropy {
-            dynamic_yield_stress: 600.0,
-            reflocculation_rate: 5.0,
-            switch_time: 120.0,
-            structuration_rate: 0.5,
-            modulus_rate: 1.0 / 3905.0,
-            viscosity: 50.0,
-        })),
-        ..von_mises()
-    }
+    FreshConcrete { aging: Some(Arc::new(BilinearThixotropy::with_default_parameters())), ..von_mises() }
 }
 
 strata::material_conformance_tests!(log_strain_elastic, elastic(), Options::for_shear_modulus(30.04e3));

@@ -28,6 +28,21 @@ pub struct BilinearThixotropy {
     pub viscosity: f64,
 }
 
+impl BilinearThixotropy {
+    /// The registry defaults: the placeholder values of `shared/reference/parameters.md` and the
+    /// Wolfs et al. 2018 modulus rate.
+    pub fn with_default_parameters() -> Self {
+        Self {
+            dynamic_yield_stress: 600.0,
+            reflocculation_rate: 5.0,
+            switch_time: 120.0,
+            structuration_rate: 0.5,
+            modulus_rate: WOLFS_2018_RATE,
+            viscosity: 50.0,
+        }
+    }
+}
+
 impl AgingLaw for BilinearThixotropy {
     fn modulus_factor(&self, age: f64) -> f64 {
         1.0 + self.modulus_rate * age.max(0.0)
@@ -50,21 +65,22 @@ impl AgingLaw for BilinearThixotropy {
 /// Registers `bilinear_thixotropy`.
 pub fn register(registry: &mut Registry) {
     let nonneg = |s: ParamSpec| s.non_negative();
+    let d = BilinearThixotropy::with_default_parameters();
     registry.register(
         "bilinear_thixotropy",
         "Bilinear thixotropy (Kruger, Zeranka & van Zijl 2019): τ0 = τ_D + R_thix·t up to t_rf, then slope A_thix; \
          moduli φ(t) = 1 + r·t; constant viscosity. Defaults of τ_D, R_thix, t_rf, A_thix, η are placeholders.",
         vec![
             nonneg(ParamSpec::number("dynamic_yield_stress", "Pa", "τ_D, yield stress right after extrusion"))
-                .default_number(600.0),
+                .default_number(d.dynamic_yield_stress),
             nonneg(ParamSpec::number("reflocculation_rate", "Pa/s", "R_thix, build-up rate before t_rf"))
-                .default_number(5.0),
-            nonneg(ParamSpec::number("switch_time", "s", "t_rf, end of re-flocculation")).default_number(120.0),
+                .default_number(d.reflocculation_rate),
+            nonneg(ParamSpec::number("switch_time", "s", "t_rf, end of re-flocculation")).default_number(d.switch_time),
             nonneg(ParamSpec::number("structuration_rate", "Pa/s", "A_thix, build-up rate after t_rf"))
-                .default_number(0.5),
+                .default_number(d.structuration_rate),
             nonneg(ParamSpec::number("modulus_rate", "1/s", "r in φ(t) = 1 + r t (default: Wolfs et al. 2018)"))
-                .default_number(WOLFS_2018_RATE),
-            nonneg(ParamSpec::number("viscosity", "Pa s", "plastic viscosity η")).default_number(50.0),
+                .default_number(d.modulus_rate),
+            nonneg(ParamSpec::number("viscosity", "Pa s", "plastic viscosity η")).default_number(d.viscosity),
         ],
         Factory::Aging(Box::new(|p| {
             Ok(Arc::new(BilinearThixotropy {
