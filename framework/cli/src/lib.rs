@@ -94,10 +94,12 @@ pub struct Failure {
 }
 
 /// The registry of the `strata` binary: the built-in plugins, with the loader of plugin
-/// libraries installed (scenes' and material files' `libraries = [...]`).
+/// libraries installed (scenes' and material files' `libraries = [...]`) and the rhai host of
+/// process scripts (scenes' nozzle paths and inlet rates).
 pub fn default_registry() -> Registry {
     let mut registry = strata_builtin::builtin_registry();
     strata_dylib::install(&mut registry);
+    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
     registry
 }
 

@@ -17,6 +17,7 @@ pub mod model;
 pub mod output;
 pub mod plugin;
 pub mod point;
+pub mod process;
 pub mod scene;
 pub mod solver;
 pub mod tensor;

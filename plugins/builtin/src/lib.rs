@@ -15,6 +15,7 @@
 //! | tying | `transmission_matrix` | [`tying::transmission_matrix`] |
 //! | tying | `merge_coincident` | [`tying::merge_coincident`] |
 //! | tying | `periodic` | [`tying::periodic`] |
+//! | remesher | `pfem_2d` | [`remesh::pfem_2d`] |
 
 pub mod aging;
 pub mod alpha_bossak;
@@ -22,6 +23,7 @@ pub mod fresh_concrete;
 pub mod log_strain_elastic;
 pub mod principal;
 pub mod quasi_static;
+pub mod remesh;
 pub mod tying;
 
 use std::sync::Arc;
@@ -40,6 +42,7 @@ impl Plugin for BuiltinPlugins {
         fresh_concrete::register(registry);
         aging::register(registry);
         tying::register(registry);
+        remesh::register(registry);
         registry.register(
             "log_strain_elastic",
             "Log-strain (Hencky) hyperelasticity with constant moduli (numerics §2, φ = 1): \

@@ -109,6 +109,16 @@ pub fn run(
     eprintln!("strata: {} → {}", path.display(), dir.display());
     match run_with(&mut sim, control, RunOptions { checkpoints: policy, step_size }, &mut observer) {
         Ok(()) => {
+            if let Some(f) = &sim.failure {
+                eprintln!(
+                    "the structure failed: {} at t = {:.6e} s with {} layers printed (layer {}): {}",
+                    f.kind.name(),
+                    f.time,
+                    f.layers,
+                    f.layer,
+                    f.detail
+                );
+            }
             eprintln!(
                 "done: {} steps, {} Newton iterations, {} cuts; output in {}",
                 sim.counters.steps,

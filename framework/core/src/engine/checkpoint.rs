@@ -164,6 +164,9 @@ impl Simulation {
                 Neumann::Pressure { facets, .. } => *facets = saved.facets,
             }
         }
+        if let Some(activation) = self.activation.as_mut() {
+            activation.restore(&mesh)?;
+        }
         self.model.mesh = mesh;
         self.points = points;
         self.rebuild_blocks(None)?;

@@ -1,9 +1,11 @@
 //! The engine: simulation state, the step sequence, Newton iterations with step cuts, and the
 //! time loop.
 
+mod activation;
 mod assemble;
 mod checkpoint;
 mod condensation;
+mod failure;
 mod newton;
 mod run;
 mod settings;
@@ -14,6 +16,7 @@ mod system;
 
 pub use assemble::EvaluationFailure;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
+pub use failure::{FailureEvent, FailureKind, StructureState};
 pub use newton::{IterationNorms, NewtonFailure, NewtonReport};
 pub use run::{CheckpointPolicy, Observer, RunControl, RunError, RunOptions, run, run_with};
 pub use settings::{AdaptiveStepping, NewtonSettings};

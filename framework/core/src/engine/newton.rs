@@ -119,6 +119,7 @@ impl Simulation {
                 iterations.is_empty() && ru <= floor(self.scales.force) && rp <= floor(self.scales.volume);
             iterations.push(IterationNorms { residual_u: ru, residual_p: rp, correction_u: 0.0, correction_p: 0.0 });
             if (ok_res_u && ok_res_p && ok_cor_u && ok_cor_p) || predictor_exact {
+                self.support_forces = residual;
                 return Ok(NewtonReport { iterations });
             }
             let r_total = ru.hypot(rp);

@@ -102,6 +102,10 @@ pub fn run(sim: &mut Simulation, control: RunControl, observer: &mut dyn Observe
 /// Runs `sim` from its current time to `control.end_time`, starting with `options.step_size`,
 /// and asks `observer` for a checkpoint after every accepted step (but the last) for which
 /// `options.checkpoints` says one is due.
+///
+/// With element activation, a failure of the structure ends the run normally (`Ok`, with
+/// [`Simulation::failure`] set) when the scene asks to stop at failures, and a step that cannot
+/// be solved after the first accepted one is recorded as a limit point of the structure.
 pub fn run_with(
     sim: &mut Simulation,
     control: RunControl,
@@ -120,13 +124,25 @@ pub fn run_with(
                 h = sim.settings.next_step(report.dt, report.newton_iterations(), report.cuts, control.dt);
                 observer.step_done(sim, &report).map_err(RunError::Observer)?;
                 if let Some(failure) = collapsed_step(sim, &report, step, control.dt) {
+                    if sim.activation.is_some() {
+                        sim.record_limit_point(&failure);
+                        return observer.finished(sim, None).map_err(RunError::Observer);
+                    }
                     observer.finished(sim, Some(&failure)).map_err(RunError::Observer)?;
                     return Err(RunError::Step(failure));
+                }
+                if sim.stops_on_failure() {
+                    return observer.finished(sim, None).map_err(RunError::Observer);
                 }
                 if sim.time < control.end_time - eps && options.checkpoints.due(sim.step, last_checkpoint.elapsed()) {
                     observer.checkpoint(sim, h).map_err(RunError::Observer)?;
                     last_checkpoint = Instant::now();
                 }
+            }
+            Err(failure) if sim.activation.is_some() && sim.step > 0 => {
+                // A printed structure that finds no equilibrium has failed: a result, not an error.
+                sim.record_limit_point(&failure);
+                return observer.finished(sim, None).map_err(RunError::Observer);
             }
             Err(failure) => {
                 observer.finished(sim, Some(&failure)).map_err(RunError::Observer)?;

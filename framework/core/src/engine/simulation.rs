@@ -102,6 +102,15 @@ pub struct Simulation {
     /// Prescribed increments of the attempt not yet applied to `unknowns` (per global dof).
     pub(crate) pending_dirichlet: Vec<f64>,
     pub(crate) scales: Scales,
+    /// The residual `R = f_int − f_ext` of the last converged iterate at every dof (before
+    /// condensation); at prescribed dofs it is the force the supports exert on the body.
+    pub(crate) support_forces: Vec<f64>,
+    /// Element activation (effect `activation`): the whole structure and its active part.
+    pub(crate) activation: Option<super::activation::ActivationState>,
+    /// The first failure of the structure detected (activation runs).
+    pub failure: Option<super::failure::FailureEvent>,
+    /// What the structure monitor measured at the last accepted step (activation runs).
+    pub structure: super::failure::StructureState,
 }
 
 /// Characteristic scales of the model, for the absolute convergence floors.
@@ -124,6 +133,16 @@ impl Simulation {
                 model.mesh.block_names.len()
             ));
         }
+        let mut model = model;
+        let activation = match model.activation.clone() {
+            Some(schedule) => {
+                let state = super::activation::ActivationState::new(model.mesh.clone(), schedule, 0.0)
+                    .map_err(|e| format!("element activation: {e}"))?;
+                model.mesh = state.active_mesh(&model.mesh.nodes, model.mesh.topology_version);
+                Some(state)
+            }
+            None => None,
+        };
         let dim = model.mesh.dim;
         let n_nodes = model.mesh.n_nodes();
         let points = StressPoints::new(&model.mesh, model.formulation.gradient);
@@ -160,11 +179,18 @@ impl Simulation {
             unknowns: Vec::new(),
             pending_dirichlet: Vec::new(),
             scales: Scales { length: 1.0, force: 1.0, pressure: 1.0, volume: 1.0 },
+            support_forces: Vec::new(),
+            activation,
+            failure: None,
+            structure: Default::default(),
             model,
             plugins,
             settings,
         };
         sim.rebuild_blocks(None)?;
+        if let Some(state) = &sim.activation {
+            sim.deposition_time = (0..sim.points.len()).map(|k| state.time(sim.points.parts(k)[0].cell)).collect();
+        }
         sim.scales = sim.compute_scales();
         Ok(sim)
     }
@@ -264,14 +290,24 @@ impl Simulation {
         Ok(())
     }
 
-    /// Flags of the dofs with a Dirichlet condition.
+    /// Flags of the dofs without an unknown: those with a Dirichlet condition, and every dof of a
+    /// node that no cell uses (inactive material, a particle that left the domain), which stays
+    /// where it is.
     pub(crate) fn constrained_dofs(&self) -> Vec<bool> {
         let per = self.dim() + 1;
-        let mut flags = vec![false; self.model.mesh.n_nodes() * per];
+        let mesh = &self.model.mesh;
+        let mut flags = vec![false; mesh.n_nodes() * per];
         for d in &self.model.dirichlet {
             for &n in &d.nodes {
                 flags[n * per + d.component] = true;
             }
+        }
+        let mut used = vec![false; mesh.n_nodes()];
+        for &n in &mesh.cells {
+            used[n] = true;
+        }
+        for (n, _) in used.iter().enumerate().filter(|(_, u)| !**u) {
+            flags[n * per..(n + 1) * per].iter_mut().for_each(|f| *f = true);
         }
         flags
     }
@@ -342,6 +378,42 @@ impl Simulation {
                 }
             })
             .collect()
+    }
+
+    /// The reaction of every node at the last accepted step: the force its Dirichlet conditions
+    /// exert on the body (`R = f_int − f_ext` at the prescribed components, zero elsewhere and
+    /// before the first step).
+    pub fn reactions(&self) -> Vec<Vector3<f64>> {
+        let dim = self.dim();
+        let per = dim + 1;
+        let mut out = vec![Vector3::zeros(); self.model.mesh.n_nodes()];
+        if self.support_forces.len() != out.len() * per {
+            return out;
+        }
+        for d in &self.model.dirichlet {
+            for &n in &d.nodes {
+                out[n][d.component] = self.support_forces[n * per + d.component];
+            }
+        }
+        out
+    }
+
+    /// Whether the model activates its cells along the nozzle path.
+    pub fn has_activation(&self) -> bool {
+        self.activation.is_some()
+    }
+
+    /// With element activation, how many of the lowest layers the structure monitor reports.
+    pub fn monitored_layers(&self) -> Option<usize> {
+        self.activation.as_ref().map(|s| s.schedule.failure.monitored_layers)
+    }
+
+    /// Layer and activation time of every cell of the current (active) mesh; `None` without
+    /// element activation.
+    pub fn cell_layers(&self) -> Option<(Vec<usize>, Vec<f64>)> {
+        let state = self.activation.as_ref()?;
+        let n = self.model.mesh.n_cells();
+        Some(((0..n).map(|c| state.layer(c)).collect(), (0..n).map(|c| state.time(c)).collect()))
     }
 
     /// Material blocks (for output of state fields).

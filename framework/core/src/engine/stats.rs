@@ -8,6 +8,8 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
+    /// Activate the cells the nozzle has passed (element activation).
+    Activation,
     /// Remesh if due and project the state.
     Remesh,
     /// Build the tying constraint.
@@ -30,7 +32,8 @@ pub enum Phase {
 
 impl Phase {
     /// Every phase in step order.
-    pub const ALL: [Phase; 9] = [
+    pub const ALL: [Phase; 10] = [
+        Phase::Activation,
         Phase::Remesh,
         Phase::Tying,
         Phase::Pattern,
@@ -45,6 +48,7 @@ impl Phase {
     /// Snake-case name.
     pub fn name(self) -> &'static str {
         match self {
+            Phase::Activation => "activation",
             Phase::Remesh => "remesh",
             Phase::Tying => "tying",
             Phase::Pattern => "pattern",
@@ -61,7 +65,7 @@ impl Phase {
 /// Accumulated wall time per phase (seconds).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PhaseTimes {
-    pub(crate) seconds: [f64; 9],
+    pub(crate) seconds: [f64; 10],
 }
 
 impl PhaseTimes {
@@ -104,4 +108,6 @@ pub struct RunCounters {
     pub tied_dofs: usize,
     /// Ties of the last step dropped because their dof is prescribed (the Dirichlet condition wins).
     pub prescribed_ties_dropped: usize,
+    /// Cells activated after the start (element activation).
+    pub activated_cells: usize,
 }

@@ -95,6 +95,12 @@ impl Simulation {
             attempts: vec![(dt, format!("{what}: {e}"))],
             advice: format!("the step could not be set up ({what}); this is not a matter of step size"),
         };
+        let start = Instant::now();
+        let activated =
+            self.activate_due(self.time + dt).map_err(|e| setup_failure(self.time, "activating cells", e))?;
+        if activated > 0 {
+            self.phase_times.add(Phase::Activation, start);
+        }
         let remesh = self.remesh_if_due().map_err(|e| setup_failure(self.time, "remeshing", e))?;
         self.prepare_system().map_err(|e| setup_failure(self.time, "setting up the step", e))?;
         let mut attempts = Vec::new();
@@ -103,6 +109,7 @@ impl Simulation {
             match self.attempt(h) {
                 Ok(iterations) => {
                     self.commit(h);
+                    self.monitor_structure();
                     self.counters.steps += 1;
                     self.counters.max_newton_iterations =
                         self.counters.max_newton_iterations.max(iterations.len().saturating_sub(1));
@@ -261,14 +268,19 @@ impl Simulation {
         }
         let remeshed = remesher.remesh(mesh)?;
         let report = remeshed.report;
-        self.apply_remesh(remeshed)?;
+        self.apply_remesh(remeshed, None)?;
         self.counters.remeshes += 1;
         self.phase_times.add(Phase::Remesh, start);
         Ok(Some(report))
     }
 
-    /// Carries nodal and stress-point data over to a new mesh.
-    fn apply_remesh(&mut self, r: crate::plugin::Remeshed) -> Result<(), String> {
+    /// Carries nodal and stress-point data over to a new mesh. Stress points without a source
+    /// start fresh, deposited at `fresh_time[c]` of their (first) cell `c`, or now.
+    pub(crate) fn apply_remesh(
+        &mut self,
+        r: crate::plugin::Remeshed,
+        fresh_time: Option<&[f64]>,
+    ) -> Result<(), String> {
         let dim = self.dim();
         let n_new = r.mesh.n_nodes();
         if r.node_source.len() != n_new || r.node_parents.len() != n_new || r.cell_source.len() != r.mesh.n_cells() {
@@ -322,7 +334,14 @@ impl Simulation {
         let points = StressPoints::new(&mesh, self.points.kind);
         let source = points.sources(&mesh.nodes, &self.points, &self.model.mesh.nodes, &r.cell_source);
         self.jacobian = source.iter().map(|s| s.map_or(1.0, |k| self.jacobian[k])).collect();
-        self.deposition_time = source.iter().map(|s| s.map_or(self.time, |k| self.deposition_time[k])).collect();
+        self.deposition_time = source
+            .iter()
+            .enumerate()
+            .map(|(k, s)| match s {
+                Some(old) => self.deposition_time[*old],
+                None => fresh_time.map_or(self.time, |t| t[points.parts(k)[0].cell]),
+            })
+            .collect();
         self.points = points;
         self.model.mesh = mesh;
         self.rebuild_blocks(Some(&source))

@@ -3,6 +3,7 @@
 
 pub mod dofs;
 pub mod mixed_up;
+pub mod recovery;
 pub mod simplex;
 pub mod stress_points;
 

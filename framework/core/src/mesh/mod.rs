@@ -8,13 +8,19 @@
 mod boundary;
 mod combine;
 mod gmsh;
+mod section;
 mod sets;
 mod structured;
+mod swept;
 
 pub use boundary::{boundary_facets, facet_measure, facet_normal};
 pub use gmsh::{GmshError, parse_gmsh, read_gmsh};
 pub use sets::FacetSet;
+pub use section::Section;
 pub use structured::{box_mesh, quadrilateral_mesh, rectangle_mesh};
+pub use swept::{
+    SweepLayer, SweepStation, SweptMesh, WALL_BLOCK, stack_sections_2d, straight_wall_2d_longitudinal, sweep,
+};
 
 use nalgebra::Vector3;
 use std::collections::BTreeMap;

@@ -1,9 +1,11 @@
 //! The model: mesh, materials per block, boundary conditions, loads and formulation options.
 //! Built from a scene or programmatically (tests, studies); independent of TOML.
 
+mod activation;
 mod amplitude;
 mod conditions;
 
+pub use activation::{Activation, FailureCriteria};
 pub use amplitude::Amplitude;
 pub use conditions::{Dirichlet, DisplacementField, Neumann, Prescribed};
 
@@ -51,6 +53,9 @@ pub struct Model {
     pub body_force: Option<BodyForce>,
     /// Discretisation options.
     pub formulation: Formulation,
+    /// Element activation (effect `activation`): `mesh` is the whole structure and its cells
+    /// enter the computation when the nozzle passes them.
+    pub activation: Option<Activation>,
 }
 
 impl Model {
@@ -66,6 +71,7 @@ impl Model {
             gravity_amplitude: Amplitude::constant(),
             body_force: None,
             formulation: Formulation::default(),
+            activation: None,
         }
     }
 

@@ -366,6 +366,7 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         tying_builds,
         tied_dofs,
         prescribed_ties_dropped,
+        activated_cells,
     } = *c;
     vec![
         ("steps", steps),
@@ -377,6 +378,7 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         ("tying_builds", tying_builds),
         ("tied_dofs", tied_dofs),
         ("prescribed_ties_dropped", prescribed_ties_dropped),
+        ("activated_cells", activated_cells),
     ]
 }
 
@@ -393,6 +395,7 @@ fn counters_from(saved: &BTreeMap<String, usize>) -> RunCounters {
         tying_builds: get("tying_builds"),
         tied_dofs: get("tied_dofs"),
         prescribed_ties_dropped: get("prescribed_ties_dropped"),
+        activated_cells: get("activated_cells"),
     }
 }
 

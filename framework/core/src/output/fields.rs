@@ -16,7 +16,8 @@ pub struct StepFields {
 /// Displacement, velocity, pressure (nodal; with a tying plugin also the contact traction, its
 /// normal component and the tied pair); Cauchy stress, von Mises stress, volume ratio `J` and
 /// the material laws' state fields (per cell: the average over the cell's stress points; NaN in
-/// cells whose law has no such field).
+/// cells whose law has no such field); with element activation the `layer` and `activation_time`
+/// of every cell.
 pub fn step_fields(sim: &Simulation) -> StepFields {
     let mesh = &sim.model.mesh;
     let dim = mesh.dim;
@@ -59,6 +60,10 @@ pub fn step_fields(sim: &Simulation) -> StepFields {
             values[k * comps..(k + 1) * comps].copy_from_slice(&buf[offset..offset + comps]);
         }
         cell.push((name.to_string(), comps, points.cell_average(&values, comps)));
+    }
+    if let Some((layers, times)) = sim.cell_layers() {
+        cell.push(("layer".into(), 1, layers.iter().map(|&l| l as f64).collect()));
+        cell.push(("activation_time".into(), 1, times));
     }
     let mut point = vec![
         ("displacement".into(), 3, displacement),

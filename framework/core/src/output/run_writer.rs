@@ -167,7 +167,10 @@ impl Observer for RunWriter {
         self.started = Instant::now();
         match self.resume.take() {
             Some((step, output)) => {
-                self.history = Some(History::resume(&path, self.probes.clone(), step).map_err(|e| at(&path, e))?);
+                self.history = Some(
+                    History::resume(&path, self.probes.clone(), sim.monitored_layers(), step)
+                        .map_err(|e| at(&path, e))?,
+                );
                 let pvd = self.dir.join("result.pvd");
                 self.pvd = PvdSeries::resume(&pvd, output.pvd).map_err(|e| at(&pvd, e))?;
                 clear_checkpoints(&checkpoints, Some(step)).map_err(|e| at(&checkpoints, e))?;
@@ -178,7 +181,9 @@ impl Observer for RunWriter {
                 Ok(())
             }
             None => {
-                self.history = Some(History::create(&path, self.probes.clone()).map_err(|e| at(&path, e))?);
+                self.history = Some(
+                    History::create(&path, self.probes.clone(), sim.monitored_layers()).map_err(|e| at(&path, e))?,
+                );
                 // Checkpoints of an earlier run in this directory no longer match its files.
                 clear_checkpoints(&checkpoints, None).map_err(|e| at(&checkpoints, e))?;
                 let result = self.write_step(sim);

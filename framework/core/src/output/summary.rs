@@ -13,6 +13,10 @@ pub struct RunSummary {
     pub status: String,
     /// Diagnosis when the run failed.
     pub failure: Option<String>,
+    /// The failure of the printed structure (element activation runs): kind, time, layers.
+    pub structure_failure: Option<crate::engine::FailureEvent>,
+    /// The structure at the last accepted step (element activation runs).
+    pub structure: Option<crate::engine::StructureState>,
     /// Simulated time reached, s.
     pub time_reached: f64,
     /// Wall time of the whole run, s.
@@ -70,6 +74,8 @@ pub fn summarize(
     RunSummary {
         status: if failure.is_some() { "failed" } else { "completed" }.into(),
         failure,
+        structure_failure: sim.failure.clone(),
+        structure: sim.has_activation().then(|| sim.structure.clone()),
         time_reached: sim.time,
         wall_seconds,
         phase_seconds: t
@@ -81,6 +87,7 @@ pub fn summarize(
         effect_seconds: BTreeMap::from([
             ("remeshing".to_string(), t.get(Phase::Remesh)),
             ("tying".to_string(), t.get(Phase::Tying)),
+            ("activation".to_string(), t.get(Phase::Activation)),
             ("gravity_and_inertia".to_string(), t.get(Phase::Loads)),
         ]),
         counters: c.clone(),

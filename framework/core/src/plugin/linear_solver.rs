@@ -21,6 +21,22 @@ pub struct LinearSolverStats {
     pub lu_fallbacks: usize,
 }
 
+/// Inertia of a symmetric matrix: the numbers of positive, negative and zero eigenvalues, which by
+/// Sylvester's law of inertia are those of the pivots `D` of any factorization `P A Pᵀ = L D Lᵀ`.
+///
+/// The mixed u–p matrix of a stable state is quasi-definite, with exactly as many negative
+/// eigenvalues as pressure equations; more negative ones mean the displacement block (after the
+/// Schur complement) has lost positive definiteness, i.e. a buckling or limit point was passed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Inertia {
+    /// Pivots `d > 0` (not zero to working precision).
+    pub positive: usize,
+    /// Pivots `d < 0` (not zero to working precision).
+    pub negative: usize,
+    /// Pivots that are zero to working precision (each solver documents its test).
+    pub zero: usize,
+}
+
 /// Solves `A x = b` for the (generally unsymmetric, indefinite) effective matrix of a Newton
 /// iteration, stored in compressed sparse columns on a [`SparsePattern`].
 ///
@@ -38,4 +54,9 @@ pub trait LinearSolver: Send + Sync {
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), String>;
     /// Run statistics.
     fn stats(&self) -> LinearSolverStats;
+    /// The inertia of the last factorized matrix, if the solver knows it (a symmetric
+    /// factorization that completed); `None` otherwise, and by default.
+    fn inertia(&self) -> Option<Inertia> {
+        None
+    }
 }

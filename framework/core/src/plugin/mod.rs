@@ -11,6 +11,7 @@ pub mod tying;
 
 pub use aging::{AgingLaw, NoAging};
 pub use integrator::TimeIntegrator;
+pub use linear_solver::Inertia;
 pub use linear_solver::{LinearSolver, LinearSolverStats};
 pub use material::{
     LawBlock, MaterialBlock, MaterialFailure, MaterialLaw, MaterialModel, Moduli, NamedLaw, PointResponse, StateField,

@@ -374,6 +374,7 @@ pub struct Registry {
     current_group: String,
     library_loader: Option<LibraryLoader>,
     libraries: Vec<std::path::PathBuf>,
+    process_scripts: Option<Arc<dyn crate::process::ProcessScripts>>,
 }
 
 impl Registry {
@@ -407,6 +408,18 @@ impl Registry {
     pub fn set_library_loader(&mut self, loader: LibraryLoader) -> &mut Self {
         self.library_loader = Some(loader);
         self
+    }
+
+    /// Installs the host of process scripts (nozzle paths and inlet rates named by scenes), e.g.
+    /// strata-script's rhai host; without one a scene naming a script is an error.
+    pub fn set_process_scripts(&mut self, scripts: Arc<dyn crate::process::ProcessScripts>) -> &mut Self {
+        self.process_scripts = Some(scripts);
+        self
+    }
+
+    /// The installed host of process scripts.
+    pub fn process_scripts(&self) -> Option<&dyn crate::process::ProcessScripts> {
+        self.process_scripts.as_deref()
     }
 
     /// Loads the plugin library at `path` with the installed loader, registering its laws; a

@@ -3,6 +3,7 @@
 
 use super::load::SceneError;
 use super::schema::*;
+use super::structure::{Structure, build_structure};
 use crate::engine::{AdaptiveStepping, NewtonSettings, Plugins, RunControl};
 use crate::fem::stress_points::GradientKind;
 use crate::mesh::{Mesh, box_mesh, quadrilateral_mesh, read_gmsh, rectangle_mesh};
@@ -96,7 +97,7 @@ pub(crate) fn check_libraries_loaded(libraries: &[String], dir: &Path, registry:
 pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Result<BuiltScene, SceneError> {
     let err = |m: String| SceneError::new(file, m);
     check_libraries_loaded(&scene.libraries, dir, registry).map_err(err)?;
-    let mesh = build_mesh(&scene.mesh, dir).map_err(err)?;
+    let (mesh, structure) = build_mesh(&scene.mesh, dir, registry).map_err(err)?;
     let dim = mesh.dim;
     let mut plugin_names: Vec<(String, String)> = scene
         .libraries
@@ -160,11 +161,19 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     if fx.viscoplasticity && !flows {
         return Err(err("`effects.viscoplasticity` = true, but no material law of this scene is viscoplastic".into()));
     }
-    for (on, key) in [(fx.inlet, "inlet"), (fx.activation, "activation")] {
-        if on {
-            return Err(err(format!("`effects.{key}` is not available in this build of strata (allowed: false)")));
-        }
+    if fx.inlet {
+        return Err(err("`effects.inlet` is not available in this build of strata (allowed: false)".into()));
     }
+    let activation = match (fx.activation, &structure, &scene.activation) {
+        (false, _, Some(_)) => return Err(err("`[activation]` is given but `effects.activation` = false".into())),
+        (false, _, None) => None,
+        (true, None, _) => {
+            return Err(err(
+                "`effects.activation` = true needs a printed structure: `mesh.generator` = \"swept\" (3D) or \"stacked\" (2D) with a `[mesh.sweep]` table".into(),
+            ));
+        }
+        (true, Some(s), spec) => Some(super::structure::activation(s, &spec.clone().unwrap_or_default()).map_err(err)?),
+    };
     if !fx.gravity && (scene.gravity.acceleration.is_some() || scene.gravity.amplitude.is_some()) {
         return Err(err("`[gravity]` is given but `effects.gravity` = false".into()));
     }
@@ -289,6 +298,7 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     model.gravity = gravity;
     model.gravity_amplitude = gravity_amplitude;
     model.formulation = Formulation { gradient, pressure_stabilization: scene.formulation.pressure_stabilization };
+    model.activation = activation;
     for (i, b) in scene.boundary.iter().enumerate() {
         add_boundary(&mut model, b, &format!("boundary[{i}]")).map_err(err)?;
     }
@@ -348,7 +358,34 @@ pub fn build_material(
 type GridSpec = (Vec<f64>, Vec<f64>, Vec<usize>);
 
 /// The mesh of `[mesh]` with its further `bodies` appended (`mesh.bodies[i]` in errors).
-fn build_mesh(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
+/// The mesh of a scene and, for a printed structure (`swept`, `stacked`), when its cells are
+/// printed.
+fn build_mesh(spec: &MeshSpec, dir: &Path, registry: &Registry) -> Result<(Mesh, Option<Structure>), String> {
+    if let dim @ (2 | 3) = match spec.generator.as_str() {
+        "stacked" => 2,
+        "swept" => 3,
+        _ => 0,
+    } {
+        if spec.size.is_some() || spec.divisions.is_some() || spec.file.is_some() || spec.corners.is_some() {
+            return Err(format!(
+                "`mesh.size`/`divisions`/`file`/`corners` are not allowed with generator = \"{}\" (it takes `[mesh.sweep]`)",
+                spec.generator
+            ));
+        }
+        if !spec.bodies.is_empty() {
+            return Err(format!("`mesh.bodies` are not allowed with generator = \"{}\"", spec.generator));
+        }
+        let sweep =
+            spec.sweep.as_ref().ok_or(format!("generator = \"{}\" needs a `[mesh.sweep]` table", spec.generator))?;
+        let structure = build_structure(sweep, dim, dir, registry)?;
+        return Ok((structure.mesh.clone(), Some(structure)));
+    }
+    if spec.sweep.is_some() {
+        return Err(format!(
+            "`[mesh.sweep]` belongs to generator = \"swept\" or \"stacked\", not \"{}\"",
+            spec.generator
+        ));
+    }
     let mut mesh = build_body(spec, dir)?;
     for (i, body) in spec.bodies.iter().enumerate() {
         let part = MeshSpec {
@@ -359,11 +396,12 @@ fn build_mesh(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
             file: body.file.clone(),
             corners: body.corners.clone(),
             bodies: Vec::new(),
+            sweep: None,
         };
         let other = build_body(&part, dir).map_err(|e| format!("`mesh.bodies[{i}]`: {e}"))?;
         mesh.append(&other, &body.prefix).map_err(|e| format!("`mesh.bodies[{i}]`: {e}"))?;
     }
-    Ok(mesh)
+    Ok((mesh, None))
 }
 
 fn build_body(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
@@ -434,9 +472,9 @@ fn build_body(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
             mesh.validate().map_err(|e| format!("`mesh.file` {file}: {e}"))?;
             Ok(mesh)
         }
-        other => {
-            Err(format!("`mesh.generator` = \"{other}\" is not allowed: one of rectangle, quadrilateral, box, gmsh"))
-        }
+        other => Err(format!(
+            "`mesh.generator` = \"{other}\" is not allowed: one of rectangle, quadrilateral, box, gmsh, swept, stacked"
+        )),
     }
 }
 

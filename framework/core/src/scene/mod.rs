@@ -9,6 +9,7 @@ mod load;
 mod overrides;
 mod plan;
 mod schema;
+mod structure;
 
 pub(crate) use build::check_libraries_loaded;
 pub use build::{BuiltScene, Probe, ProbeQuantity, build, build_material, load_libraries};

@@ -67,6 +67,14 @@ pub fn plan(built: &BuiltScene) -> String {
         let _ = writeln!(s, "  {k}. {text}");
         k += 1;
     };
+    if let Some(a) = &built.model.activation {
+        let last = a.cell_time.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        line(format!(
+            "activate the cells the nozzle has passed ({} cells in {} layers, the last at t = {last:.6e} s), new nodes placed on the deformed state",
+            a.cell_time.len(),
+            a.n_layers()
+        ));
+    }
     if fx.remeshing {
         line(format!("remesh if due: {}", name("remesher")));
     }
@@ -98,5 +106,14 @@ pub fn plan(built: &BuiltScene) -> String {
         built.probes.len(),
         built.model.neumann.len()
     ));
+    if let Some(a) = &built.model.activation {
+        let f = a.failure;
+        line(format!(
+            "watch for failure: stability {}, plastic collapse {}; {} at the first failure",
+            if f.stability { "on (LDLᵀ inertia)" } else { "off" },
+            f.collapse_fraction.map_or("off".to_string(), |c| format!("at {:.0} % of a layer yielded", 100.0 * c)),
+            if f.stop { "stop" } else { "record and go on" }
+        ));
+    }
     s
 }

@@ -49,6 +49,8 @@ pub struct Scene {
     pub remeshing: Option<PluginSpec>,
     /// The tying algorithm (used when `effects.tying`).
     pub tying: Option<PluginSpec>,
+    /// Element activation and failure detection (used when `effects.activation`).
+    pub activation: Option<ActivationSpec>,
     /// What `strata accuracy` measures the error of (the engine ignores this table).
     pub verification: Option<VerificationSpec>,
 }
@@ -75,6 +77,84 @@ pub struct MeshSpec {
     /// `[tying]` plugin); their block and set names get the body's `prefix`.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,
+    /// The printed structure of generator `swept` (3D) or `stacked` (2D).
+    pub sweep: Option<SweepSpec>,
+}
+
+/// `[mesh.sweep]`: a layer cross-section swept along a nozzle path for `layers` layers (3D,
+/// generator `swept`: tetrahedra; 2D, generator `stacked`: the plane-strain cross-section of a
+/// straight wall). The mesh has one block `wall`, the facet set `bed` (under layer 0) and the
+/// cells know their layer and the time the nozzle passes them.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// `rectangle`, or a CSV file of the polygon `w, z` (relative to the scene).
+    pub section: String,
+    /// Width of a rectangular section, m.
+    pub width: Option<f64>,
+    /// Layer height, m (the section's height).
+    pub height: f64,
+    /// Cells of a rectangular section `[across, up]` (default [2, 1]).
+    pub divisions: Option<[usize; 2]>,
+    /// Nozzle path: `straight`, `circle`, `rounded_rectangle`, or a `.rhai` script (relative to
+    /// the scene) that builds the path of all layers.
+    pub path: String,
+    /// Length of a straight path, m.
+    pub length: Option<f64>,
+    /// Outer size `[x, y]` of a rounded rectangle, m.
+    pub size: Option<[f64; 2]>,
+    /// Radius of a circle, or the corner radius of a rounded rectangle, m.
+    pub radius: Option<f64>,
+    /// Printing speed of a built-in path, m/s.
+    pub speed: Option<f64>,
+    /// Number of layers.
+    pub layers: usize,
+    /// Pause between layers, s.
+    #[serde(default)]
+    pub time_gap: f64,
+    /// Cell length along the path, m (3D).
+    pub spacing: Option<f64>,
+    /// Start of the path = centre of the bottom of layer 0's section, m (default the origin).
+    pub origin: Option<[f64; 3]>,
+    /// Sideways (+x) imperfection at the top, m: nodes move by `δ (z/H)²`.
+    #[serde(default)]
+    pub imperfection: f64,
+}
+
+/// `[activation]`: what counts as a failure of the printed structure.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActivationSpec {
+    /// Detect loss of stability by the inertia of the LDLᵀ factorization (default true).
+    #[serde(default = "yes")]
+    pub stability: bool,
+    /// Yielded volume fraction of a layer that counts as plastic collapse (default 0.9; 0: off).
+    #[serde(default = "default_collapse_fraction")]
+    pub collapse_fraction: f64,
+    /// Stop the run at the first failure (default true).
+    #[serde(default = "yes")]
+    pub stop: bool,
+    /// Lowest layers whose yielded fraction goes to `history.csv` (default 3).
+    #[serde(default = "default_monitored_layers")]
+    pub monitored_layers: usize,
+}
+
+impl Default for ActivationSpec {
+    fn default() -> Self {
+        Self { stability: true, collapse_fraction: 0.9, stop: true, monitored_layers: 3 }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_collapse_fraction() -> f64 {
+    0.9
+}
+
+fn default_monitored_layers() -> usize {
+    3
 }
 
 /// One more body of the mesh: a mesh specification like `[mesh]` and a name prefix.

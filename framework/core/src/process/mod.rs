@@ -1,0 +1,32 @@
+//! Process description of a print: the nozzle path and the inlet flow rate.
+//!
+//! A [`NozzlePath`] is a sequence of [`Segment`]s (lines, horizontal arcs, dwells) traversed at
+//! constant speed from a start time and grouped in layers; the shape helpers build common ones
+//! ([`line`](fn@line), [`polyline`], [`arc`], [`circle`], [`rounded_rectangle`], [`layers`]). The engine
+//! asks a [`NozzleMotion`] for position and velocity a few times per step (a segment path or a
+//! scripted function of time); a swept-mesh generator samples a segment path into per-layer
+//! [`Station`]s ([`NozzlePath::stations`]). An [`InletRate`] gives the flow rate `Q(t)`; the
+//! built-in [`RateSchedule`] starts, ramps, pauses and stops, and [`flow_rate`],
+//! [`slot_inlet_velocity`], [`round_inlet_velocity`] are the relations of numerics §12.
+//! [`ProcessScripts`] is the hook through which a scripting crate supplies scripted paths and
+//! rates ([`ProcessProgram`]).
+
+/// The vector type of positions and velocities (nalgebra's, re-exported so that a scripting crate
+/// can build them without depending on nalgebra itself).
+pub use nalgebra::Vector3;
+
+mod motion;
+mod path;
+mod program;
+mod rate;
+mod segment;
+mod shapes;
+mod stations;
+
+pub use motion::NozzleMotion;
+pub use path::{CONTINUITY_TOLERANCE, LayerSpan, LayeredSegment, NozzlePath};
+pub use program::{ProcessPath, ProcessProgram, ProcessScripts};
+pub use rate::{InletRate, RateSchedule, flow_rate, round_inlet_velocity, slot_inlet_velocity};
+pub use segment::Segment;
+pub use shapes::{arc, circle, layers, line, polyline, rounded_rectangle};
+pub use stations::{LayerStations, MAX_ARC_STEP_ANGLE, MAX_STATIONS, Station, chord_error_bound, stations_by_time};
