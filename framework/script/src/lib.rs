@@ -21,8 +21,8 @@ mod plot;
 mod process;
 
 pub use accuracy::{AccuracyOptions, AccuracyReport, AccuracyRow, Reference, default_accuracy_out, run_accuracy};
-pub use process::{RhaiProcessScripts, load_process_script, load_process_source};
 pub use host::{MAX_CALL_LEVELS, MAX_COLLECTION_SIZE, MAX_OPERATIONS, MAX_STRING_SIZE, WALL_CLOCK_LIMIT};
+pub use process::{RhaiProcessScripts, load_process_script, load_process_source};
 
 use exec::{Outcome, completed_before, execute_all, run_dir, threads_per_job};
 use host::{Host, dynamic_to_json, json_to_dynamic, toml_to_dynamic};

@@ -525,3 +525,58 @@ fn engine_run_with_remeshing_keeps_a_homogeneous_state() {
         assert!((s - expected).norm() < 1e-9 * expected.norm(), "{s} vs {expected}");
     }
 }
+
+/// A particle cloud that flows: 20 steps of a stretch (x × 1.05, y × 0.95 per step, so the top
+/// and bottom grow and the sides shrink) plus interior noise of 0.05 h, remeshed after each step
+/// with the alpha shape every time and with the kept boundary. Every remesh satisfies the
+/// engine's contract; with the kept boundary the sides stay straight, so the area is unchanged by
+/// every remesh after the first, nodes are inserted on the growing sides and removed on the
+/// shrinking ones, and the spacing stays near h.
+#[test]
+fn repeated_remeshes_of_a_stretching_cloud() {
+    for alpha_shape in [AlphaShapeUse::Every, AlphaShapeUse::First] {
+        let n = 16;
+        let mut mesh = jittered_square(n, 0.25, 5);
+        mesh.facet_sets.clear();
+        let h = equal_density_spacing(1.0 / n as f64);
+        let mut r = remesher(h, alpha_shape);
+        let mut seed = 99u64;
+        let (mut inserted, mut removed) = (0, 0);
+        for step in 0..20 {
+            let mut on_boundary = vec![false; mesh.n_nodes()];
+            boundary_facets(2, &mesh.cells, &mesh.nodes).nodes().into_iter().for_each(|b| on_boundary[b] = true);
+            let before = mesh.nodes.clone();
+            for (k, x) in mesh.nodes.iter_mut().enumerate() {
+                x.x *= 1.05;
+                x.y *= 0.95;
+                if !on_boundary[k] {
+                    x.x += 0.05 * h * lcg(&mut seed);
+                    x.y += 0.05 * h * lcg(&mut seed);
+                }
+            }
+            if mesh.validate().is_err() {
+                mesh.nodes = before;
+            }
+            let out = r.remesh(&mesh).unwrap_or_else(|e| panic!("{alpha_shape:?} step {step}: {e}"));
+            check_contract(&mesh, &out);
+            let c = r.last_counts().unwrap();
+            (inserted, removed) = (inserted + c.boundary_inserted, removed + c.boundary_removed);
+            if alpha_shape == AlphaShapeUse::First && step > 0 {
+                let (a0, a1) = (area(&mesh), area(&out.mesh));
+                // Removed side nodes are collinear up to the rounding of x·1.05, y·0.95.
+                assert!((a1 - a0).abs() <= AREA_TOL * a0, "step {step}: area {a0} → {a1}");
+                assert!(surface_deviation(&mesh, &out.mesh) < 1e-14);
+            }
+            mesh = out.mesh;
+        }
+        let target = area(&mesh) / (h * h) * 2.0 / 3f64.sqrt();
+        let q = min_quality(&mesh);
+        println!(
+            "{alpha_shape:?}: {} nodes (target {target:.0}), min quality {q:.3}, boundary +{inserted} −{removed}",
+            mesh.n_nodes()
+        );
+        assert!(inserted > 0 && removed > 0, "the sides were refined and coarsened");
+        assert!((mesh.n_nodes() as f64 / target - 1.0).abs() < 0.15, "{} nodes vs {target:.0}", mesh.n_nodes());
+        assert!(q > 0.3, "min quality {q}");
+    }
+}

@@ -15,8 +15,8 @@ mod swept;
 
 pub use boundary::{boundary_facets, facet_measure, facet_normal};
 pub use gmsh::{GmshError, parse_gmsh, read_gmsh};
-pub use sets::FacetSet;
 pub use section::Section;
+pub use sets::FacetSet;
 pub use structured::{box_mesh, quadrilateral_mesh, rectangle_mesh};
 pub use swept::{
     SweepLayer, SweepStation, SweptMesh, WALL_BLOCK, stack_sections_2d, straight_wall_2d_longitudinal, sweep,

@@ -358,7 +358,8 @@ fn check_continuity(pieces: &[Piece], tolerance: f64) -> Result<(), String> {
             if gap > tolerance {
                 return Err(format!(
                     "segment {i} ({}) starts at {}, {gap:.3e} m from the end {} of segment {j} ({}) in layer {}; \
-                     consecutive segments of a layer must join (tolerance {tolerance:.1e} m); only a new layer may start elsewhere",
+                     consecutive segments of a layer must join (tolerance {tolerance:.1e} m); \
+                     only a new layer may start elsewhere",
                     p.segment.kind(),
                     show_point(&p.start),
                     show_point(&q.end),

@@ -84,7 +84,8 @@ impl NozzlePath {
             .sum();
         if total > MAX_STATIONS as f64 {
             return Err(format!(
-                "station spacing = {spacing} m gives {total} stations on a path of length {} m, more than {MAX_STATIONS}",
+                "station spacing = {spacing} m gives {total} stations on a path of length {} m, \
+                 more than {MAX_STATIONS}",
                 self.length()
             ));
         }

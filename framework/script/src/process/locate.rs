@@ -134,7 +134,8 @@ mod tests {
 
     #[test]
     fn finds_top_level_definitions_only() {
-        let source = "// fn path(t)\nlet s = \"\\\" let path\";\nfn helper() { let path = 1; }\n/* let path */\n  fn path (t) { [t, 0, 0] }\nconst rate = 2;";
+        let source = "// fn path(t)\nlet s = \"\\\" let path\";\nfn helper() { let path = 1; }\n\
+                      /* let path */\n  fn path (t) { [t, 0, 0] }\nconst rate = 2;";
         assert_eq!(definition(source, "path"), Some((5, 3)));
         assert_eq!(definition(source, "rate"), Some((6, 1)));
         assert_eq!(definition(source, "other"), None);

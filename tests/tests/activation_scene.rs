@@ -1,0 +1,120 @@
+//! Element activation from scene files: the `stacked` (2D) and `swept` (3D) generators, the
+//! `[activation]` table, the structure columns of `history.csv` and `structure_failure` in
+//! `summary.json`, and the errors of inconsistent scenes.
+
+use std::path::Path;
+use strata::engine::{FailureKind, Simulation, run};
+use strata::output::RunWriter;
+use strata::scene::{build, parse_scene};
+
+/// A 2D plane-strain cross-section of a straight wall printed at 1 cm/s along 0.5 m (a layer
+/// every 50 s), 4 cm wide, 1 cm layers, constant modulus: the Greenhill height of
+/// tests/tests/activation.rs scaled to this wall, `H_cr = (7.837 E' e² / (12 ρ g))^(1/3)`.
+const WALL: &str = r#"
+[mesh]
+generator = "stacked"
+[mesh.sweep]
+section = "rectangle"
+width = 0.04
+height = 0.01
+divisions = [6, 1]
+path = "straight"
+length = 0.5
+speed = 0.01
+layers = 40
+[materials.wall]
+law = "log_strain_elastic"
+blocks = ["wall"]
+parameters = { bulk_modulus = 583083.0, shear_modulus = 269115.0, density = 2000.0 }
+[effects]
+gravity = true
+activation = true
+[activation]
+monitored_layers = 2
+[[boundary]]
+set = "bed"
+type = "fixed"
+[time]
+end = 2000.0
+dt = 50.0
+"#;
+
+fn built(text: &str) -> Result<strata::scene::BuiltScene, String> {
+    let scene = parse_scene(text, "inline.toml", &[]).map_err(|e| e.to_string())?;
+    build(&scene, "inline.toml", Path::new("."), &strata_builtin::builtin_registry()).map_err(|e| e.to_string())
+}
+
+/// The scene runs until the wall buckles, stops there without an error, and writes the failure
+/// and the monitor columns. Expected: the first layer above `H_cr` (E = 699.7 kPa, ν = 0.3,
+/// e = 4 cm: `H_cr` = 0.345 m) within the 3 % of the Greenhill test plus one layer (2.9 %).
+#[test]
+fn stacked_wall_scene_buckles_and_reports_it() {
+    let b = built(WALL).expect("valid scene");
+    let dir = std::env::temp_dir().join(format!("strata-activation-scene-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut writer = RunWriter::new(&dir, 0, b.probes, b.effects, b.plugin_names);
+    let mut sim = Simulation::new(b.model, b.plugins, b.settings).expect("simulation");
+    run(&mut sim, b.control, &mut writer).expect("a failure of the structure is not an error");
+    let failure = sim.failure.clone().expect("the wall buckles");
+    let (young, nu, e) = (699_700.0f64, 0.3f64, 0.04f64);
+    let critical = (7.837 * young / (1.0 - nu * nu) * e * e / (12.0 * 2000.0 * 9.81)).cbrt();
+    let height = failure.layers as f64 * 0.01;
+    println!("{failure:?}: H = {height} m vs H_cr = {critical:.4} m");
+    assert_eq!(failure.kind, FailureKind::LossOfStability);
+    assert!(height - 0.01 <= 1.03 * critical && height >= 0.97 * critical);
+    // Layer k appears when the nozzle passes the middle of the wall: t = 50 k + 25 s.
+    assert!((failure.time - 50.0 * (failure.layers as f64 - 1.0) - 25.0).abs() <= 50.0);
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["structure_failure"]["kind"], "loss_of_stability");
+    assert_eq!(summary["structure_failure"]["layers"], failure.layers);
+    let history = std::fs::read_to_string(dir.join("history.csv")).expect("history");
+    let header = history.lines().next().expect("header");
+    assert!(header.ends_with(",layers,unstable_modes,yielded_layer_0,yielded_layer_1"), "{header}");
+    let last = history.lines().last().expect("rows");
+    let columns: Vec<&str> = last.split(',').collect();
+    assert_eq!(columns[columns.len() - 4], failure.layers.to_string());
+    assert_eq!(columns[columns.len() - 3], "1", "one unstable mode at the failure: {last}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A swept 3D wall builds: cells in every layer, activation times increasing along the path.
+#[test]
+fn swept_scene_builds_a_layered_structure() {
+    let text = WALL
+        .replace("generator = \"stacked\"", "generator = \"swept\"")
+        .replace("layers = 40", "layers = 3\nspacing = 0.05")
+        .replace("divisions = [6, 1]", "divisions = [2, 1]");
+    let b = built(&text).expect("valid swept scene");
+    let a = b.model.activation.as_ref().expect("activation schedule");
+    assert_eq!(b.model.mesh.dim, 3);
+    assert_eq!(a.n_layers(), 3);
+    // 10 path segments × 4 section triangles × 3 tetrahedra per layer.
+    assert_eq!(b.model.mesh.n_cells(), 3 * 10 * 4 * 3);
+    let last_time = a.cell_time.iter().copied().fold(0.0, f64::max);
+    assert!((last_time - 150.0).abs() < 5.0, "the last cell is printed at the end of layer 3: {last_time}");
+}
+
+/// Inconsistent scenes are refused with the key named.
+#[test]
+fn inconsistent_activation_scenes_are_refused() {
+    let cases = [
+        (WALL.replace("activation = true", "activation = false"), "`[activation]` is given"),
+        (WALL.replace("generator = \"stacked\"", "generator = \"rectangle\""), "`[mesh.sweep]` belongs to"),
+        (WALL.replace("path = \"straight\"", "path = \"circle\"\nradius = 0.2"), "must be \"straight\""),
+        (WALL.replace("[activation]", "[activation]\ncollapse_fraction = 1.5"), "collapse_fraction"),
+        (WALL.replace("speed = 0.01", "speed = -1.0"), "mesh.sweep.speed"),
+        (WALL.replace("path = \"straight\"", "path = \"path.rhai\""), "no script host"),
+        (
+            WALL.replace("section = \"rectangle\"", "section = \"missing.csv\"").replace("divisions = [6, 1]", ""),
+            "missing.csv",
+        ),
+        (WALL.replace("section = \"rectangle\"", "section = \"oval.csv\""), "`mesh.sweep.divisions` belongs to"),
+    ];
+    for (text, expected) in cases {
+        let err = built(&text).err().unwrap_or_else(|| panic!("accepted a scene that should fail with {expected}"));
+        assert!(err.contains(expected), "`{err}` does not mention {expected}");
+    }
+}
