@@ -64,9 +64,9 @@ impl Host {
     }
 }
 
-/// An engine with the sandbox limits, `eval` and modules disabled, `print`/`debug` to stderr and
-/// the study helpers registered.
-fn sandboxed_engine(file: &str, deadline: Arc<Mutex<Instant>>) -> Engine {
+/// An engine with the operation, call-depth, size and expression-depth limits of every strata
+/// script, and `eval` and modules disabled (study and process scripts share it).
+pub(crate) fn limited_engine() -> Engine {
     let mut engine = Engine::new();
     engine
         .set_max_operations(MAX_OPERATIONS)
@@ -77,6 +77,13 @@ fn sandboxed_engine(file: &str, deadline: Arc<Mutex<Instant>>) -> Engine {
         .set_max_expr_depths(128, 64)
         .set_max_modules(0);
     engine.disable_symbol("eval");
+    engine
+}
+
+/// An engine with the sandbox limits, `eval` and modules disabled, `print`/`debug` to stderr and
+/// the study helpers registered.
+fn sandboxed_engine(file: &str, deadline: Arc<Mutex<Instant>>) -> Engine {
+    let mut engine = limited_engine();
     engine.on_progress(move |ops| {
         if ops.is_multiple_of(4096) && Instant::now() > *deadline.lock().unwrap_or_else(|e| e.into_inner()) {
             return Some(format!("wall-clock limit of {} s exceeded", WALL_CLOCK_LIMIT.as_secs()).into());

@@ -3,7 +3,7 @@
 //! evaluation that is kept per thread, so that concurrent calls from several threads each get
 //! their own budget.
 
-use crate::host::{MAX_CALL_LEVELS, MAX_COLLECTION_SIZE, MAX_OPERATIONS, MAX_STRING_SIZE, WALL_CLOCK_LIMIT};
+use crate::host::WALL_CLOCK_LIMIT;
 use rhai::Engine;
 use std::cell::Cell;
 use std::time::Instant;
@@ -24,16 +24,7 @@ pub(crate) fn with_deadline<T>(evaluate: impl FnOnce() -> T) -> T {
 /// An engine with the sandbox limits, `print`/`debug` to stderr prefixed with `file`, and
 /// `register` applied (the helpers).
 pub(crate) fn sandboxed_engine(file: &str, register: impl FnOnce(&mut Engine)) -> Engine {
-    let mut engine = Engine::new();
-    engine
-        .set_max_operations(MAX_OPERATIONS)
-        .set_max_call_levels(MAX_CALL_LEVELS)
-        .set_max_string_size(MAX_STRING_SIZE)
-        .set_max_array_size(MAX_COLLECTION_SIZE)
-        .set_max_map_size(MAX_COLLECTION_SIZE)
-        .set_max_expr_depths(128, 64)
-        .set_max_modules(0);
-    engine.disable_symbol("eval");
+    let mut engine = crate::host::limited_engine();
     engine.on_progress(|ops| {
         let late = || DEADLINE.with(|d| d.get()).is_some_and(|deadline| Instant::now() > deadline);
         if ops.is_multiple_of(4096) && late() {
