@@ -29,6 +29,18 @@ pub fn quasi_static(model: Model) -> Simulation {
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 
+/// A quasi-static simulation with the default LDLᵀ solver (which reports the inertia of the
+/// tangent) and default Newton settings.
+pub fn quasi_static_ldlt(model: Model) -> Simulation {
+    let plugins = Plugins {
+        integrator: Box::new(QuasiStatic),
+        linear_solver: Box::new(strata::solver::FaerLdlt::new()),
+        remesher: None,
+        tying: None,
+    };
+    Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
+}
+
 /// An α-Bossak simulation with the direct solver.
 pub fn dynamic(model: Model, alpha: f64) -> Simulation {
     let plugins = Plugins {

@@ -6,14 +6,13 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use strata::engine::{FailureKind, NewtonSettings, Observer, Plugins, RunControl, Simulation, StepReport, run};
+use strata::engine::{FailureKind, Observer, RunControl, Simulation, StepReport, run};
 use strata::mesh::{Mesh, box_mesh, rectangle_mesh};
 use strata::model::{Activation, FailureCriteria, Model};
 use strata::plugin::NamedLaw;
 use strata_builtin::aging::linear_moduli::LinearModuli;
 use strata_builtin::fresh_concrete::FreshConcrete;
-use strata_builtin::quasi_static::QuasiStatic;
-use strata_tests::elastic;
+use strata_tests::{elastic, quasi_static_ldlt};
 
 const GRAVITY: f64 = 9.81;
 
@@ -46,16 +45,6 @@ fn strip(
     model.gravity = Some(Vector3::new(0.0, -GRAVITY, 0.0));
     model.activation = Some(Activation { cell_time, cell_layer, failure: FailureCriteria::default() });
     model
-}
-
-fn simulation(model: Model) -> Simulation {
-    let plugins = Plugins {
-        integrator: Box::new(QuasiStatic),
-        linear_solver: Box::new(strata::solver::FaerLdlt::new()),
-        remesher: None,
-        tying: None,
-    };
-    Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 
 /// Moduli of an isotropic material from Young's modulus and Poisson's ratio.
@@ -99,7 +88,7 @@ fn support_reactions_carry_the_active_weight() {
     let model = strip(elastic(bulk, shear, 2000.0), thickness, h, layers, nx, 10.0);
     let full = model.mesh.clone();
     let cell_time = model.activation.as_ref().expect("activation").cell_time.clone();
-    let mut sim = simulation(model);
+    let mut sim = quasi_static_ldlt(model);
     let mut check = WeightCheck { density: 2000.0, full, cell_time, worst: 0.0, steps: 0, equations: Vec::new() };
     run(&mut sim, RunControl { end_time: 50.0, dt: 10.0 }, &mut check).expect("runs");
     println!(
@@ -132,7 +121,7 @@ fn aging_concrete(rate: f64, viscoplastic: bool) -> Arc<NamedLaw<FreshConcrete>>
 #[test]
 fn an_aging_layer_at_constant_load_keeps_its_stress() {
     let model = strip(aging_concrete(1e-2, false), 0.1, 0.02, 2, 4, 1e9);
-    let mut sim = simulation(model);
+    let mut sim = quasi_static_ldlt(model);
     run(&mut sim, RunControl { end_time: 1.0, dt: 1.0 }, &mut ()).expect("first step");
     let sigma0 = sim.cauchy_stress();
     let u0 = sim.displacement.clone();
@@ -154,7 +143,7 @@ fn each_layer_ages_from_its_activation() {
     let period = 20.0;
     let layers = 4;
     let model = strip(aging_concrete(rate, false), 0.1, 0.02, layers, 2, period);
-    let mut sim = simulation(model);
+    let mut sim = quasi_static_ldlt(model);
     let end = 100.0;
     run(&mut sim, RunControl { end_time: end, dt: 10.0 }, &mut ()).expect("runs");
     let fields = strata::output::step_fields(&sim);
@@ -187,7 +176,7 @@ fn constant_modulus_strip_buckles_at_greenhill_height() {
     let (bulk, shear) = moduli(young, poisson);
     let layers = 50;
     let model = strip(elastic(bulk, shear, density), thickness, h, layers, 8, 1.0);
-    let mut sim = simulation(model);
+    let mut sim = quasi_static_ldlt(model);
     run(&mut sim, RunControl { end_time: layers as f64, dt: 1.0 }, &mut ()).expect("runs");
     let failure = sim.failure.clone().expect("the strip buckles before it is printed to 0.5 m");
     let height = failure.layers as f64 * h;
@@ -241,7 +230,7 @@ fn weak_column_collapses_where_rho_g_h_equals_sqrt3_tau0() {
     model.prescribe("on_x", 1, zero()).expect("rotation");
     model.gravity = Some(Vector3::new(0.0, 0.0, -GRAVITY));
     model.activation = Some(Activation { cell_time, cell_layer, failure: FailureCriteria::default() });
-    let mut sim = simulation(model);
+    let mut sim = quasi_static_ldlt(model);
     run(&mut sim, RunControl { end_time: 10.0 * layers as f64, dt: 10.0 }, &mut ()).expect("runs");
     let failure = sim.failure.clone().expect("the column collapses");
     let height = failure.layers as f64 * h;

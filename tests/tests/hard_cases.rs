@@ -6,15 +6,14 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::path::Path;
 use std::sync::Arc;
-use strata::engine::{NewtonSettings, Plugins, RunControl, Simulation, run};
+use strata::engine::{RunControl, Simulation, run};
 use strata::mesh::{box_mesh, rectangle_mesh};
 use strata::model::Model;
 use strata::plugin::NamedLaw;
 use strata::scene::{build, parse_scene};
 use strata::tensor::von_mises;
 use strata_builtin::fresh_concrete::FreshConcrete;
-use strata_builtin::quasi_static::QuasiStatic;
-use strata_tests::{boundary_nodes, finite_strain_settlement, prescribe_field};
+use strata_tests::{boundary_nodes, finite_strain_settlement, prescribe_field, quasi_static_ldlt};
 
 /// Runs a scene given as text (relative paths resolve against the working directory).
 fn run_scene(text: &str) -> Result<Simulation, String> {
@@ -24,16 +23,6 @@ fn run_scene(text: &str) -> Result<Simulation, String> {
     let mut sim = Simulation::new(built.model, built.plugins, built.settings)?;
     run(&mut sim, built.control, &mut ()).map_err(|e| e.to_string())?;
     Ok(sim)
-}
-
-fn simulation(model: Model) -> Simulation {
-    let plugins = Plugins {
-        integrator: Box::new(QuasiStatic),
-        linear_solver: Box::new(strata::solver::FaerLdlt::new()),
-        remesher: None,
-        tying: None,
-    };
-    Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 
 /// Finiteness of the whole state; prints the convergence record (`--nocapture` shows the table of
@@ -93,7 +82,7 @@ fn equal_principal_stretches_in_an_fe_run() {
                 r * u
             };
             prescribe_field(&mut model, &nodes, move |t, x| (motion(t) - Matrix3::identity()) * x);
-            let mut sim = simulation(model);
+            let mut sim = quasi_static_ldlt(model);
             run(&mut sim, RunControl { end_time: 1.0, dt: 0.125 }, &mut ()).unwrap();
             let case = format!("{dim}D rotate={rotate}");
             assert_finite(&sim, &case);
@@ -260,7 +249,7 @@ fn yield_onset_inside_a_step_in_the_rate_independent_limit() {
     let mut model = Model::new(mesh, Arc::new(NamedLaw { name: "fresh_concrete".into(), law: Arc::new(law) }));
     // γ(t) = 0.6 γ_y t: steps of dt = 1 reach 0.6, 1.2, 1.8, 2.4 γ_y.
     prescribe_field(&mut model, &nodes, move |t, x| Vector3::new(0.6 * gamma_y * t * x.y, 0.0, 0.0));
-    let mut sim = simulation(model);
+    let mut sim = quasi_static_ldlt(model);
     run(&mut sim, RunControl { end_time: 4.0, dt: 1.0 }, &mut ()).unwrap();
     assert_finite(&sim, "yield onset");
     assert!(sim.counters.max_newton_iterations <= 6, "{} iterations", sim.counters.max_newton_iterations);
