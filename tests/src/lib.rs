@@ -18,26 +18,19 @@ pub fn elastic(bulk_modulus: f64, shear_modulus: f64, density: f64) -> Arc<dyn M
     })
 }
 
-/// A quasi-static simulation with the direct solver and default Newton settings.
+/// A quasi-static simulation with the direct LU solver and default Newton settings.
 pub fn quasi_static(model: Model) -> Simulation {
-    let plugins = Plugins {
-        integrator: Box::new(QuasiStatic),
-        linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: None,
-        tying: None,
-    };
-    Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
+    quasi_static_with(model, Box::new(strata::solver::FaerLu::new()))
 }
 
 /// A quasi-static simulation with the default LDLᵀ solver (which reports the inertia of the
 /// tangent) and default Newton settings.
 pub fn quasi_static_ldlt(model: Model) -> Simulation {
-    let plugins = Plugins {
-        integrator: Box::new(QuasiStatic),
-        linear_solver: Box::new(strata::solver::FaerLdlt::new()),
-        remesher: None,
-        tying: None,
-    };
+    quasi_static_with(model, Box::new(strata::solver::FaerLdlt::new()))
+}
+
+fn quasi_static_with(model: Model, linear_solver: Box<dyn strata::plugin::LinearSolver>) -> Simulation {
+    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver, remesher: None, tying: None };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 

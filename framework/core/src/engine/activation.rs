@@ -196,17 +196,16 @@ impl Simulation {
         let mesh = state.active_mesh(&self.model.mesh.nodes, self.model.mesh.topology_version);
         let n_cells = mesh.n_cells();
         let fresh_time: Vec<f64> = (0..n_cells).map(|c| state.time(c)).collect();
-        let measure = self.model.mesh.total_measure(&self.model.mesh.nodes);
-        let measure_after = mesh.total_measure(&mesh.nodes);
         let remeshed = Remeshed {
             node_source: (0..mesh.n_nodes()).map(Some).collect(),
             node_parents: vec![Vec::new(); mesh.n_nodes()],
             cell_source: (0..n_cells).map(|c| (c < n_old).then_some(c)).collect(),
+            // Not a remesh: nothing is reported (the active measure grows by the new cells).
             report: RemeshReport {
                 min_quality: f64::NAN,
                 mean_quality: f64::NAN,
-                measure_before: measure,
-                measure_after,
+                measure_before: f64::NAN,
+                measure_after: f64::NAN,
             },
             mesh,
         };
