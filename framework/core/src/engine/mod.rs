@@ -7,6 +7,7 @@ mod checkpoint;
 mod condensation;
 mod failure;
 mod newton;
+mod remesh;
 mod run;
 mod settings;
 mod simulation;

@@ -1,0 +1,106 @@
+//! Remeshing within a step: call the remesher when it is due and carry the nodal and
+//! stress-point data over to the new mesh.
+
+use super::simulation::Simulation;
+use super::stats::Phase;
+use crate::fem::stress_points::StressPoints;
+use crate::mesh::facet_measure;
+use crate::model::Neumann;
+use crate::plugin::RemeshReport;
+use nalgebra::Vector3;
+use std::time::Instant;
+
+impl Simulation {
+    /// Calls the remesher if the scene enabled one and it is due; applies its result.
+    pub(crate) fn remesh_if_due(&mut self) -> Result<Option<RemeshReport>, String> {
+        let Some(remesher) = self.plugins.remesher.as_mut() else { return Ok(None) };
+        let start = Instant::now();
+        let mesh = &self.model.mesh;
+        let min_quality = (0..mesh.n_cells())
+            .map(|c| crate::fem::simplex::quality(mesh.dim, mesh.cell(c), &mesh.nodes))
+            .fold(f64::INFINITY, f64::min);
+        if !remesher.is_due(self.step, min_quality) {
+            self.phase_times.add(Phase::Remesh, start);
+            return Ok(None);
+        }
+        let remeshed = remesher.remesh(mesh)?;
+        let report = remeshed.report;
+        self.apply_remesh(remeshed, None)?;
+        self.counters.remeshes += 1;
+        self.phase_times.add(Phase::Remesh, start);
+        Ok(Some(report))
+    }
+
+    /// Carries nodal and stress-point data over to a new mesh. Stress points without a source
+    /// start fresh, deposited at `fresh_time[c]` of their (first) cell `c`, or now.
+    pub(crate) fn apply_remesh(
+        &mut self,
+        r: crate::plugin::Remeshed,
+        fresh_time: Option<&[f64]>,
+    ) -> Result<(), String> {
+        let dim = self.dim();
+        let n_new = r.mesh.n_nodes();
+        if r.node_source.len() != n_new || r.node_parents.len() != n_new || r.cell_source.len() != r.mesh.n_cells() {
+            return Err("remesher returned inconsistent provenance".into());
+        }
+        r.mesh.validate()?;
+        let pick = |values: &[f64], per: usize| -> Vec<f64> {
+            let mut out = vec![0.0; n_new * per];
+            for node in 0..n_new {
+                for k in 0..per {
+                    out[node * per + k] = match r.node_source[node] {
+                        Some(old) => values[old * per + k],
+                        None => r.node_parents[node].iter().map(|(old, w)| w * values[old * per + k]).sum(),
+                    };
+                }
+            }
+            out
+        };
+        let flat = |v: &[Vector3<f64>]| -> Vec<f64> { v.iter().flat_map(|x| [x.x, x.y, x.z]).collect() };
+        let unflat =
+            |v: Vec<f64>| -> Vec<Vector3<f64>> { v.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect() };
+        self.velocity = pick(&self.velocity, dim);
+        self.acceleration = pick(&self.acceleration, dim);
+        self.pressure = pick(&self.pressure, 1);
+        self.displacement = unflat(pick(&flat(&self.displacement), 3));
+        self.initial_positions = unflat(pick(&flat(&self.initial_positions), 3));
+        let mut mesh = r.mesh;
+        mesh.topology_version = self.model.mesh.topology_version + 1;
+        // Dirichlet nodes follow their particles; loads take the facets of the new boundary sets.
+        let mut new_index = vec![None; self.model.mesh.n_nodes()];
+        for (new, old) in r.node_source.iter().enumerate() {
+            if let Some(old) = old {
+                new_index[*old] = Some(new);
+            }
+        }
+        for d in &mut self.model.dirichlet {
+            d.nodes = d.nodes.iter().filter_map(|&n| new_index[n]).collect();
+        }
+        for load in &mut self.model.neumann {
+            let (Neumann::Traction { set, facets, .. } | Neumann::Pressure { set, facets, .. }) = load;
+            *facets =
+                mesh.facet_sets.get(set.as_str()).cloned().ok_or(format!("the remesher dropped facet set `{set}`"))?;
+            if let Neumann::Traction { facets, initial_measure, .. } = load {
+                // New facets have no initial configuration: their current measure stands in.
+                *initial_measure =
+                    (0..facets.len()).map(|f| facet_measure(dim, facets.facet(f), &mesh.nodes)).collect();
+            }
+        }
+        // Stress points of the new connectivity inherit from the nearest old point of their
+        // source cell (`J`, deposition time, material state); points in new cells start fresh.
+        let points = StressPoints::new(&mesh, self.points.kind);
+        let source = points.sources(&mesh.nodes, &self.points, &self.model.mesh.nodes, &r.cell_source);
+        self.jacobian = source.iter().map(|s| s.map_or(1.0, |k| self.jacobian[k])).collect();
+        self.deposition_time = source
+            .iter()
+            .enumerate()
+            .map(|(k, s)| match s {
+                Some(old) => self.deposition_time[*old],
+                None => fresh_time.map_or(self.time, |t| t[points.parts(k)[0].cell]),
+            })
+            .collect();
+        self.points = points;
+        self.model.mesh = mesh;
+        self.rebuild_blocks(Some(&source))
+    }
+}
