@@ -194,6 +194,8 @@ impl Simulation {
             }
         }
         let mesh = state.active_mesh(&self.model.mesh.nodes, self.model.mesh.topology_version);
+        let old = &self.model.mesh;
+        self.measure_balance.created += mesh.total_measure(&mesh.nodes) - old.total_measure(&old.nodes);
         let n_cells = mesh.n_cells();
         let fresh_time: Vec<f64> = (0..n_cells).map(|c| state.time(c)).collect();
         let remeshed = Remeshed {

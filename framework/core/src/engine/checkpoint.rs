@@ -58,6 +58,10 @@ pub struct SimulationState {
     pub phase_times: PhaseTimes,
     /// The integrator's own history ([`crate::plugin::TimeIntegrator::save_state`]).
     pub integrator: Vec<f64>,
+    /// The measure balance: initial, extruded, created, remeshing ([`super::MeasureBalance`]).
+    pub process: Vec<f64>,
+    /// The contact set, 4 numbers per contact: node, obstacle, face axis, upper face (0/1).
+    pub contacts: Vec<usize>,
 }
 
 /// The committed states of the stress points of one block.
@@ -123,6 +127,11 @@ impl Simulation {
             counters: self.counters.clone(),
             phase_times: self.phase_times.clone(),
             integrator: self.plugins.integrator.save_state(),
+            process: {
+                let b = &self.measure_balance;
+                vec![b.initial, b.extruded, b.created, b.remeshing]
+            },
+            contacts: self.contacts.iter().flat_map(|c| [c.node, c.obstacle, c.axis, c.upper as usize]).collect(),
         })
     }
 
@@ -150,6 +159,8 @@ impl Simulation {
             counters,
             phase_times,
             integrator,
+            process,
+            contacts,
         } = state;
         self.plugins.integrator.restore_state(&integrator)?;
         for (d, nodes) in self.model.dirichlet.iter_mut().zip(dirichlet_nodes) {
@@ -186,6 +197,16 @@ impl Simulation {
         self.deposition_time = deposition_time;
         self.counters = counters;
         self.phase_times = phase_times;
+        self.measure_balance = super::MeasureBalance {
+            initial: process[0],
+            extruded: process[1],
+            created: process[2],
+            remeshing: process[3],
+        };
+        self.contacts = contacts
+            .chunks_exact(4)
+            .map(|c| super::contact::Contact { node: c[0], obstacle: c[1], axis: c[2], upper: c[3] == 1 })
+            .collect();
         self.geometry.clear();
         self.system = None;
         self.condensation = None;
@@ -231,6 +252,15 @@ impl Simulation {
             if found != expected {
                 return Err(format!("the checkpoint has {found} {what}, its mesh and the scene need {expected}"));
             }
+        }
+        let obstacles = self.model.process.obstacles.len();
+        if state.process.len() != 4
+            || !state.contacts.len().is_multiple_of(4)
+            || state.contacts.chunks_exact(4).any(|c| c[0] >= n || c[1] >= obstacles || c[2] >= dim || c[3] > 1)
+        {
+            return Err(format!(
+                "the checkpoint's process state (inlet totals, contact set) does not fit its mesh and the scene's {obstacles} obstacles"
+            ));
         }
         for (d, nodes) in self.model.dirichlet.iter().zip(&state.dirichlet_nodes) {
             if let Some(bad) = nodes.iter().find(|&&node| node >= n) {

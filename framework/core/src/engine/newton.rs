@@ -40,6 +40,8 @@ pub enum NewtonFailure {
     },
     /// The linear solver failed.
     LinearSolver(String),
+    /// A process function (nozzle path, inlet rate, obstacle motion) failed.
+    Process(String),
 }
 
 impl std::fmt::Display for NewtonFailure {
@@ -56,6 +58,7 @@ impl std::fmt::Display for NewtonFailure {
                 last.residual_u, last.residual_p, last.correction_u
             ),
             Self::LinearSolver(e) => write!(f, "linear solver: {e}"),
+            Self::Process(e) => write!(f, "process: {e}"),
         }
     }
 }

@@ -109,6 +109,18 @@ pub struct Simulation {
     pub(crate) activation: Option<super::activation::ActivationState>,
     /// The first failure of the structure detected (activation runs).
     pub failure: Option<super::failure::FailureEvent>,
+    /// Nodes in contact with the rigid obstacles in the current step.
+    pub(crate) contacts: Vec<super::contact::Contact>,
+    /// Nodes released from contact at the last accepted step.
+    pub(crate) released: Vec<usize>,
+    /// Force of every obstacle on the material at the last accepted step.
+    pub(crate) obstacle_forces: Vec<Vector3<f64>>,
+    /// Contact nodes of every obstacle at the last accepted step.
+    pub(crate) obstacle_contacts: Vec<usize>,
+    /// Relative downward motion of the inlet row in the current attempt, m.
+    pub(crate) inlet_advance: f64,
+    /// Domain measure bookkeeping (inlet, remeshing).
+    pub measure_balance: super::balance::MeasureBalance,
     /// What the structure monitor measured at the last accepted step (activation runs).
     pub structure: super::failure::StructureState,
 }
@@ -144,6 +156,25 @@ impl Simulation {
             None => None,
         };
         let dim = model.mesh.dim;
+        for o in &model.process.obstacles {
+            o.validate(dim)?;
+        }
+        if let Some(inlet) = &model.process.inlet {
+            inlet.validate()?;
+            if dim != 2 {
+                return Err("the extrusion inlet is a 2D plane-strain slot; this mesh is 3D".into());
+            }
+            if !model.mesh.node_sets.contains_key(&inlet.set) {
+                return Err(format!(
+                    "the inlet row: no node set `{}`; the mesh has: {}",
+                    inlet.set,
+                    model.mesh.set_names().join(", ")
+                ));
+            }
+            if inlet.block >= model.mesh.block_names.len() {
+                return Err(format!("the inlet's block {} does not exist", inlet.block));
+            }
+        }
         let n_nodes = model.mesh.n_nodes();
         let points = StressPoints::new(&model.mesh, model.formulation.gradient);
         let n_points = points.len();
@@ -183,6 +214,12 @@ impl Simulation {
             activation,
             failure: None,
             structure: Default::default(),
+            contacts: Vec::new(),
+            released: Vec::new(),
+            obstacle_forces: vec![Vector3::zeros(); model.process.obstacles.len()],
+            obstacle_contacts: vec![0; model.process.obstacles.len()],
+            inlet_advance: 0.0,
+            measure_balance: Default::default(),
             model,
             plugins,
             settings,
@@ -192,6 +229,7 @@ impl Simulation {
             sim.deposition_time = (0..sim.points.len()).map(|k| state.time(sim.points.parts(k)[0].cell)).collect();
         }
         sim.scales = sim.compute_scales();
+        sim.measure_balance.initial = sim.model.mesh.total_measure(&sim.model.mesh.nodes);
         Ok(sim)
     }
 
@@ -290,9 +328,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Flags of the dofs without an unknown: those with a Dirichlet condition, and every dof of a
-    /// node that no cell uses (inactive material, a particle that left the domain), which stays
-    /// where it is.
+    /// Flags of the dofs without an unknown: those with a Dirichlet condition (of the model, or of
+    /// the process in this step: contact and inlet), and every dof of a node that no cell uses
+    /// (inactive material, a particle that left the domain), which stays where it is.
     pub(crate) fn constrained_dofs(&self) -> Vec<bool> {
         let per = self.dim() + 1;
         let mesh = &self.model.mesh;
@@ -308,6 +346,9 @@ impl Simulation {
         }
         for (n, _) in used.iter().enumerate().filter(|(_, u)| !**u) {
             flags[n * per..(n + 1) * per].iter_mut().for_each(|f| *f = true);
+        }
+        for dof in self.process_dofs() {
+            flags[dof] = true;
         }
         flags
     }

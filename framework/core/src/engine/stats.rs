@@ -10,8 +10,12 @@ use std::time::Instant;
 pub enum Phase {
     /// Activate the cells the nozzle has passed (element activation).
     Activation,
+    /// Create new rows of cells at the extrusion inlet.
+    Inlet,
     /// Remesh if due and project the state.
     Remesh,
+    /// Detect the contact set of the rigid obstacles (and check penetration after a solve).
+    Contact,
     /// Build the tying constraint.
     Tying,
     /// (Re)build the sparse pattern and symbolic analysis.
@@ -32,9 +36,11 @@ pub enum Phase {
 
 impl Phase {
     /// Every phase in step order.
-    pub const ALL: [Phase; 10] = [
+    pub const ALL: [Phase; 12] = [
         Phase::Activation,
+        Phase::Inlet,
         Phase::Remesh,
+        Phase::Contact,
         Phase::Tying,
         Phase::Pattern,
         Phase::Predict,
@@ -49,6 +55,8 @@ impl Phase {
     pub fn name(self) -> &'static str {
         match self {
             Phase::Activation => "activation",
+            Phase::Inlet => "inlet",
+            Phase::Contact => "contact",
             Phase::Remesh => "remesh",
             Phase::Tying => "tying",
             Phase::Pattern => "pattern",
@@ -65,7 +73,7 @@ impl Phase {
 /// Accumulated wall time per phase (seconds).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PhaseTimes {
-    pub(crate) seconds: [f64; 10],
+    pub(crate) seconds: [f64; Phase::ALL.len()],
 }
 
 impl PhaseTimes {
@@ -110,4 +118,8 @@ pub struct RunCounters {
     pub prescribed_ties_dropped: usize,
     /// Cells activated after the start (element activation).
     pub activated_cells: usize,
+    /// Rows of cells created at the inlet.
+    pub inlet_rows: usize,
+    /// Extra solves of a step because a free node went through an obstacle.
+    pub contact_passes: usize,
 }

@@ -98,14 +98,43 @@ impl Simulation {
         if activated > 0 {
             self.phase_times.add(Phase::Activation, start);
         }
+        let start = Instant::now();
+        let rows = self.extrude_due().map_err(|e| setup_failure(self.time, "extruding new rows at the inlet", e))?;
+        if rows > 0 {
+            self.phase_times.add(Phase::Inlet, start);
+        }
         let remesh = self.remesh_if_due().map_err(|e| setup_failure(self.time, "remeshing", e))?;
+        if let Some(r) = &remesh {
+            self.measure_balance.remeshing += r.measure_after - r.measure_before;
+        }
+        let start = Instant::now();
+        self.detect_contacts(dt).map_err(|e| setup_failure(self.time, "detecting contact", e))?;
+        self.phase_times.add(Phase::Contact, start);
         self.prepare_system().map_err(|e| setup_failure(self.time, "setting up the step", e))?;
         let mut attempts = Vec::new();
         let mut h = dt;
+        let mut contact_passes = 1;
         loop {
-            match self.attempt(h) {
+            let outcome = self.attempt(h);
+            if outcome.is_ok() && contact_passes < super::contact::MAX_CONTACT_PASSES {
+                let start = Instant::now();
+                let added = self
+                    .add_penetrating_contacts(self.time + h)
+                    .map_err(|e| setup_failure(self.time, "checking contact", e))?;
+                self.phase_times.add(Phase::Contact, start);
+                if added > 0 {
+                    // Solve the step again with the nodes that went through an obstacle held on it.
+                    contact_passes += 1;
+                    self.counters.contact_passes += 1;
+                    self.plugins.integrator.reject();
+                    self.prepare_system().map_err(|e| setup_failure(self.time, "setting up the step", e))?;
+                    continue;
+                }
+            }
+            match outcome {
                 Ok(iterations) => {
                     self.commit(h);
+                    self.settle_contacts();
                     self.monitor_structure();
                     self.counters.steps += 1;
                     self.counters.max_newton_iterations =
@@ -144,7 +173,8 @@ impl Simulation {
     fn attempt(&mut self, h: f64) -> Result<Vec<IterationNorms>, NewtonFailure> {
         let time = self.time + h;
         let start = Instant::now();
-        self.predict(time, h);
+        let process = self.process_increments(time).map_err(NewtonFailure::Process)?;
+        self.predict(time, h, &process);
         self.phase_times.add(Phase::Predict, start);
         let ctx = StepContext { time, dt: h, mass_coefficient: self.plugins.integrator.mass_coefficient(h) };
         self.newton(ctx).map(|r| r.iterations)
@@ -171,7 +201,7 @@ impl Simulation {
         let key = self.model.mesh.topology_version;
         let signature = self.condensation.as_ref().map(Condensation::signature).unwrap_or_default();
         match self.system.as_mut() {
-            Some(system) if system.key == key && system.signature == signature => {
+            Some(system) if system.key == key && system.signature == signature && system.prescribed == prescribed => {
                 system.set_tied_entries(&self.points, self.condensation.as_ref());
             }
             _ => {
@@ -190,7 +220,7 @@ impl Simulation {
     /// Sets the unknowns of the attempt: the integrator's predictor for the free displacement
     /// dofs and the committed pressure; the Dirichlet increments are kept pending (applied by the
     /// first Newton correction, see [`Simulation::assemble`]).
-    fn predict(&mut self, time: f64, h: f64) {
+    fn predict(&mut self, time: f64, h: f64, process: &[(usize, f64)]) {
         let dim = self.dim();
         let per = dim + 1;
         let n = self.model.mesh.n_nodes();
@@ -204,6 +234,9 @@ impl Simulation {
             unknowns[node * per + dim] = self.pressure[node];
         }
         let mut pending = vec![0.0; n * per];
+        for &(dof, increment) in process {
+            pending[dof] = increment;
+        }
         for d in &self.model.dirichlet {
             for &node in &d.nodes {
                 pending[node * per + d.component] = self.prescribed_increment(&d.value, node, d.component, time, h);
@@ -245,6 +278,9 @@ impl Simulation {
         for block in &mut self.blocks {
             block.commit();
         }
+        if let Some(inlet) = &self.model.process.inlet {
+            self.measure_balance.extruded += inlet.width * self.inlet_advance;
+        }
         self.plugins.integrator.accept();
         self.time += h;
         self.step += 1;
@@ -256,6 +292,9 @@ fn advice_for(failure: &NewtonFailure) -> String {
     match failure {
         NewtonFailure::Evaluation(_) => {
             "cells invert or the material fails even at small steps: the load may exceed what the structure carries (collapse), or the mesh is too coarse for the deformation".into()
+        }
+        NewtonFailure::Process(_) => {
+            "a process function (nozzle path, inlet rate, obstacle motion) failed: fix the script or the scene".into()
         }
         NewtonFailure::LinearSolver(_) => {
             "the effective matrix is singular: check that the Dirichlet conditions remove every rigid-body motion (quasi-static runs need them)".into()

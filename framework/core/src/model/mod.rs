@@ -4,10 +4,12 @@
 mod activation;
 mod amplitude;
 mod conditions;
+mod process;
 
 pub use activation::{Activation, FailureCriteria};
 pub use amplitude::Amplitude;
 pub use conditions::{Dirichlet, DisplacementField, Neumann, Prescribed};
+pub use process::{ContactKind, Inlet, Process, RigidObstacle};
 
 use crate::fem::stress_points::GradientKind;
 use crate::mesh::Mesh;
@@ -56,6 +58,8 @@ pub struct Model {
     /// Element activation (effect `activation`): `mesh` is the whole structure and its cells
     /// enter the computation when the nozzle passes them.
     pub activation: Option<Activation>,
+    /// Rigid obstacles and the extrusion inlet (effects `contact`, `inlet`; empty: off).
+    pub process: Process,
 }
 
 impl Model {
@@ -72,6 +76,7 @@ impl Model {
             body_force: None,
             formulation: Formulation::default(),
             activation: None,
+            process: Process::default(),
         }
     }
 

@@ -33,7 +33,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 /// Version of the checkpoint format this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The first bytes of every checkpoint file.
 const MAGIC: &[u8; 18] = b"strata-checkpoint\n";
@@ -367,6 +367,8 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         tied_dofs,
         prescribed_ties_dropped,
         activated_cells,
+        inlet_rows,
+        contact_passes,
     } = *c;
     vec![
         ("steps", steps),
@@ -379,6 +381,8 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         ("tied_dofs", tied_dofs),
         ("prescribed_ties_dropped", prescribed_ties_dropped),
         ("activated_cells", activated_cells),
+        ("inlet_rows", inlet_rows),
+        ("contact_passes", contact_passes),
     ]
 }
 
@@ -396,6 +400,8 @@ fn counters_from(saved: &BTreeMap<String, usize>) -> RunCounters {
         tied_dofs: get("tied_dofs"),
         prescribed_ties_dropped: get("prescribed_ties_dropped"),
         activated_cells: get("activated_cells"),
+        inlet_rows: get("inlet_rows"),
+        contact_passes: get("contact_passes"),
     }
 }
 
@@ -456,6 +462,8 @@ fn write_state(w: &mut Writer, s: &SimulationState) {
         counters,
         phase_times,
         integrator,
+        process,
+        contacts,
     } = s;
     write_mesh(w, mesh);
     w.f64(*time);
@@ -492,6 +500,8 @@ fn write_state(w: &mut Writer, s: &SimulationState) {
         w.f64(seconds);
     }
     w.f64s(integrator);
+    w.f64s(process);
+    w.usizes(contacts);
 }
 
 fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
@@ -533,6 +543,8 @@ fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
         }
     }
     let integrator = r.f64s()?;
+    let process = r.f64s()?;
+    let contacts = r.usizes()?;
     Ok(SimulationState {
         mesh,
         time,
@@ -550,6 +562,8 @@ fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
         counters: counters_from(&counters),
         phase_times,
         integrator,
+        process,
+        contacts,
     })
 }
 
@@ -685,6 +699,8 @@ mod tests {
             counters: RunCounters { steps: 7, cuts: 1, newton_iterations: 20, ..RunCounters::default() },
             phase_times,
             integrator: vec![odd(4)],
+            process: vec![1.0, odd(5), odd(6), odd(7)],
+            contacts: vec![0, 0, 1, 1, 3, 0, 0, 0],
             mesh,
         };
         Checkpoint {
@@ -737,10 +753,13 @@ mod tests {
         longer.push(0);
         assert!(decode_checkpoint(&longer).unwrap_err().contains("trailing bytes"));
         let mut future = bytes.clone();
-        future[MAGIC.len()..MAGIC.len() + 4].copy_from_slice(&2u32.to_le_bytes());
+        future[MAGIC.len()..MAGIC.len() + 4].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
         assert_eq!(
             decode_checkpoint(&future).unwrap_err(),
-            "checkpoint format version 2; this strata reads version 1 only"
+            format!(
+                "checkpoint format version {}; this strata reads version {FORMAT_VERSION} only",
+                FORMAT_VERSION + 1
+            )
         );
         // A damaged length inside a payload with a valid hash fails without a huge allocation.
         let mut w = Writer::default();

@@ -7,12 +7,34 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
+/// The optional column groups of a run's history, from its effects.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HistoryLayout {
+    /// With element activation: the number of lowest layers whose yielded fraction is written.
+    pub structure: Option<usize>,
+    /// Names of the rigid obstacles (effect `contact`): force on the material and contact nodes.
+    pub obstacles: Vec<String>,
+    /// Whether the domain measure and the extruded measure are written (effect `inlet`).
+    pub inlet: bool,
+}
+
+impl HistoryLayout {
+    /// The layout of `sim`'s effects.
+    pub fn of(sim: &Simulation) -> Self {
+        let process = &sim.model.process;
+        Self {
+            structure: sim.monitored_layers(),
+            obstacles: process.obstacles.iter().map(|o| o.name.clone()).collect(),
+            inlet: process.inlet.is_some(),
+        }
+    }
+}
+
 /// The history writer.
 pub struct History {
     file: BufWriter<File>,
     probes: Vec<Probe>,
-    /// With element activation: the number of lowest layers whose yielded fraction is written.
-    structure: Option<usize>,
+    layout: HistoryLayout,
     /// Probe nodes, resolved for the mesh topology version in the first entry.
     nodes: Option<(u64, Vec<usize>)>,
 }
@@ -21,12 +43,15 @@ impl History {
     /// Creates the file and writes the header: `step,time,dt,newton_iterations,residual,cuts`,
     /// one column per probe and, with `structure = Some(n)` (element activation), the structure
     /// monitor's `layers,unstable_modes,yielded_layer_0,…,yielded_layer_{n-1}`
-    /// (`unstable_modes` is -1 when the solver does not report its inertia).
-    pub fn create(path: &Path, probes: Vec<Probe>, structure: Option<usize>) -> std::io::Result<Self> {
+    /// (`unstable_modes` is -1 when the solver does not report its inertia); per rigid obstacle
+    /// `<name>_force_x,<name>_force_y[,<name>_force_z],<name>_contacts` (the force it exerts on
+    /// the material, N per unit depth in 2D, and its number of contact nodes); with an inlet
+    /// `area,extruded_area` (the domain measure and `∫ Q dt`).
+    pub fn create(path: &Path, probes: Vec<Probe>, layout: HistoryLayout, dim: usize) -> std::io::Result<Self> {
         let mut file = BufWriter::new(File::create(path)?);
-        file.write_all(header_line(&probes, structure).as_bytes())?;
+        file.write_all(header_line(&probes, &layout, dim).as_bytes())?;
         file.flush()?;
-        Ok(Self { file, probes, structure, nodes: None })
+        Ok(Self { file, probes, layout, nodes: None })
     }
 
     /// Continues the file at `path` of a run resumed at accepted step `step`: keeps the header
@@ -34,10 +59,16 @@ impl History {
     /// written last line, are dropped; the kept part is rewritten atomically), then appends. An
     /// `InvalidData` error when the header does not match `probes` or a row up to `step` is
     /// missing.
-    pub fn resume(path: &Path, probes: Vec<Probe>, structure: Option<usize>, step: usize) -> std::io::Result<Self> {
+    pub fn resume(
+        path: &Path,
+        probes: Vec<Probe>,
+        layout: HistoryLayout,
+        dim: usize,
+        step: usize,
+    ) -> std::io::Result<Self> {
         let text = std::fs::read_to_string(path)?;
         let invalid = |why: String| std::io::Error::new(std::io::ErrorKind::InvalidData, why);
-        let header = header_line(&probes, structure);
+        let header = header_line(&probes, &layout, dim);
         let mut lines = text.split_inclusive('\n');
         if lines.next() != Some(header.as_str()) {
             return Err(invalid(format!("its header is not `{}`", header.trim_end())));
@@ -56,7 +87,7 @@ impl History {
             super::write_atomic(path, kept.as_bytes())?;
         }
         let file = BufWriter::new(std::fs::OpenOptions::new().append(true).open(path)?);
-        Ok(Self { file, probes, structure, nodes: None })
+        Ok(Self { file, probes, layout, nodes: None })
     }
 
     /// Appends the row of an accepted step.
@@ -80,12 +111,22 @@ impl History {
         for (p, &node) in self.probes.iter().zip(nodes) {
             write!(self.file, ",{:e}", probe_value(sim, p.quantity, node))?;
         }
-        if let Some(n) = self.structure {
+        if let Some(n) = self.layout.structure {
             let s = &sim.structure;
             write!(self.file, ",{},{}", s.layers, s.unstable_modes.map_or(-1, |m| m as i64))?;
             for layer in 0..n {
                 write!(self.file, ",{:e}", s.yielded_fraction.get(layer).copied().unwrap_or(0.0))?;
             }
+        }
+        for (force, contacts) in sim.obstacle_forces().iter().zip(sim.obstacle_contact_counts()) {
+            for k in 0..sim.dim() {
+                write!(self.file, ",{:e}", force[k])?;
+            }
+            write!(self.file, ",{contacts}")?;
+        }
+        if self.layout.inlet {
+            let mesh = &sim.model.mesh;
+            write!(self.file, ",{:e},{:e}", mesh.total_measure(&mesh.nodes), sim.measure_balance.extruded)?;
         }
         writeln!(self.file)?;
         self.file.flush()
@@ -93,18 +134,27 @@ impl History {
 }
 
 /// The header line (with its newline): `step,time,dt,newton_iterations,residual,cuts`, the
-/// probe names and the structure columns.
-fn header_line(probes: &[Probe], structure: Option<usize>) -> String {
+/// probe names, the structure, obstacle and inlet columns.
+fn header_line(probes: &[Probe], layout: &HistoryLayout, dim: usize) -> String {
     let mut line = String::from("step,time,dt,newton_iterations,residual,cuts");
     for p in probes {
         line.push(',');
         line.push_str(&p.name);
     }
-    if let Some(n) = structure {
+    if let Some(n) = layout.structure {
         line.push_str(",layers,unstable_modes");
         for layer in 0..n {
             line.push_str(&format!(",yielded_layer_{layer}"));
         }
+    }
+    for name in &layout.obstacles {
+        for axis in ["x", "y", "z"].iter().take(dim) {
+            line.push_str(&format!(",{name}_force_{axis}"));
+        }
+        line.push_str(&format!(",{name}_contacts"));
+    }
+    if layout.inlet {
+        line.push_str(",area,extruded_area");
     }
     line.push('\n');
     line

@@ -18,7 +18,7 @@ pub use checkpoint::{
 };
 pub use directory::default_out_dir;
 pub use fields::step_fields;
-pub use history::History;
+pub use history::{History, HistoryLayout};
 pub use pvd::PvdSeries;
 pub use run_writer::RunWriter;
 pub use summary::{RunSummary, summarize};

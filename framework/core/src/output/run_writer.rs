@@ -3,7 +3,9 @@
 //! that continues such a directory when a run resumes from a checkpoint.
 
 use super::checkpoint::{Checkpoint, OutputState, SceneIdentity, clear_checkpoints, write_checkpoint};
-use super::{History, PvdSeries, VtuData, VtuField, VtuMesh, step_fields, summarize, write_atomic, write_vtu};
+use super::{
+    History, HistoryLayout, PvdSeries, VtuData, VtuField, VtuMesh, step_fields, summarize, write_atomic, write_vtu,
+};
 use crate::engine::{Observer, Simulation, StepFailure, StepReport};
 use crate::plugin::LinearSolverStats;
 use crate::scene::{Effects, Probe};
@@ -168,7 +170,7 @@ impl Observer for RunWriter {
         match self.resume.take() {
             Some((step, output)) => {
                 self.history = Some(
-                    History::resume(&path, self.probes.clone(), sim.monitored_layers(), step)
+                    History::resume(&path, self.probes.clone(), HistoryLayout::of(sim), sim.dim(), step)
                         .map_err(|e| at(&path, e))?,
                 );
                 let pvd = self.dir.join("result.pvd");
@@ -182,7 +184,8 @@ impl Observer for RunWriter {
             }
             None => {
                 self.history = Some(
-                    History::create(&path, self.probes.clone(), sim.monitored_layers()).map_err(|e| at(&path, e))?,
+                    History::create(&path, self.probes.clone(), HistoryLayout::of(sim), sim.dim())
+                        .map_err(|e| at(&path, e))?,
                 );
                 // Checkpoints of an earlier run in this directory no longer match its files.
                 clear_checkpoints(&checkpoints, None).map_err(|e| at(&checkpoints, e))?;

@@ -17,6 +17,11 @@ pub struct RunSummary {
     pub structure_failure: Option<crate::engine::FailureEvent>,
     /// The structure at the last accepted step (element activation runs).
     pub structure: Option<crate::engine::StructureState>,
+    /// Domain measure (area in 2D, volume in 3D) bookkeeping: what the inlet and activation
+    /// added, what the remeshes changed, and the material's net change.
+    pub measure: MeasureSummary,
+    /// Force and contact nodes of every rigid obstacle at the last accepted step.
+    pub obstacles: Vec<ObstacleSummary>,
     /// Simulated time reached, s.
     pub time_reached: f64,
     /// Wall time of the whole run, s.
@@ -48,6 +53,36 @@ pub struct RunSummary {
     pub plugins: BTreeMap<String, String>,
 }
 
+/// The domain measure balance of a run (area per unit depth in 2D).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct MeasureSummary {
+    /// At the start.
+    pub initial: f64,
+    /// At the last accepted step.
+    pub current: f64,
+    /// Extruded through the inlet, `∫ Q dt`.
+    pub extruded: f64,
+    /// Of the cells added (inlet rows, activated cells).
+    pub created: f64,
+    /// Accumulated change by the remeshes, `Σ (after − before)`.
+    pub remeshing: f64,
+    /// The material's net change, `current − initial − created`.
+    pub net_change: f64,
+    /// `net_change / (initial + created)`.
+    pub relative_net_change: f64,
+}
+
+/// One rigid obstacle at the last accepted step.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObstacleSummary {
+    /// Name.
+    pub name: String,
+    /// Force it exerts on the material, N (per unit depth in 2D).
+    pub force: Vec<f64>,
+    /// Nodes in contact with it.
+    pub contacts: usize,
+}
+
 /// Summary of `sim` after `wall_seconds` of running, `output_seconds` of which went to writing
 /// files.
 pub fn summarize(
@@ -71,7 +106,32 @@ pub fn summarize(
         ("equations".to_string(), sim.n_equations()),
         ("dimension".to_string(), mesh.dim),
     ]);
+    let balance = sim.measure_balance;
+    let current = mesh.total_measure(&mesh.nodes);
+    let measure = MeasureSummary {
+        initial: balance.initial,
+        current,
+        extruded: balance.extruded,
+        created: balance.created,
+        remeshing: balance.remeshing,
+        net_change: balance.net_change(current),
+        relative_net_change: balance.net_change(current) / (balance.initial + balance.created),
+    };
+    let obstacles = sim
+        .model
+        .process
+        .obstacles
+        .iter()
+        .zip(sim.obstacle_forces().iter().zip(sim.obstacle_contact_counts()))
+        .map(|(o, (f, &contacts))| ObstacleSummary {
+            name: o.name.clone(),
+            force: f.as_slice()[..mesh.dim].to_vec(),
+            contacts,
+        })
+        .collect();
     RunSummary {
+        measure,
+        obstacles,
         status: if failure.is_some() { "failed" } else { "completed" }.into(),
         failure,
         structure_failure: sim.failure.clone(),
@@ -88,6 +148,8 @@ pub fn summarize(
             ("remeshing".to_string(), t.get(Phase::Remesh)),
             ("tying".to_string(), t.get(Phase::Tying)),
             ("activation".to_string(), t.get(Phase::Activation)),
+            ("inlet".to_string(), t.get(Phase::Inlet)),
+            ("contact".to_string(), t.get(Phase::Contact)),
             ("gravity_and_inertia".to_string(), t.get(Phase::Loads)),
         ]),
         counters: c.clone(),

@@ -104,6 +104,14 @@ pub fn flow_rate(k_q: f64, v: f64, h: f64, d: f64) -> f64 {
     k_q * v * h * d
 }
 
+/// Flow rate per unit depth of a 2D plane-strain print (a longitudinal section): `Q = k_Q v h`,
+/// m²/s. This is the 3D `Q = k_Q v h d` per unit of layer width `d`: the layer deposited behind a
+/// nozzle moving at `v` has the area `Q / v = k_Q h` per unit length, so at `k_Q = 1` the layer
+/// height equals the standoff `h`.
+pub fn slot_flow_rate(k_q: f64, v: f64, h: f64) -> f64 {
+    k_q * v * h
+}
+
 /// Inlet velocity of a 2D plane-strain slot of width `d`: `v_in = Q / d` (`Q` per unit depth,
 /// m²/s; numerics §12).
 pub fn slot_inlet_velocity(q: f64, d: f64) -> f64 {

@@ -161,8 +161,17 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     if fx.viscoplasticity && !flows {
         return Err(err("`effects.viscoplasticity` = true, but no material law of this scene is viscoplastic".into()));
     }
-    if fx.inlet {
-        return Err(err("`effects.inlet` is not available in this build of strata (allowed: false)".into()));
+    match (fx.contact, scene.obstacles.is_empty() && scene.nozzle.is_none()) {
+        (true, true) => return Err(err("`effects.contact` = true needs `[[obstacles]]` or a `[nozzle]`".into())),
+        (false, false) => {
+            return Err(err("`[[obstacles]]` or `[nozzle]` is given but `effects.contact` = false".into()));
+        }
+        _ => {}
+    }
+    match (fx.inlet, &scene.nozzle) {
+        (true, None) => return Err(err("`effects.inlet` = true needs a `[nozzle]` table".into())),
+        (false, Some(_)) => return Err(err("`[nozzle]` is given but `effects.inlet` = false".into())),
+        _ => {}
     }
     let activation = match (fx.activation, &structure, &scene.activation) {
         (false, _, Some(_)) => return Err(err("`[activation]` is given but `effects.activation` = false".into())),
@@ -299,6 +308,8 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     model.gravity_amplitude = gravity_amplitude;
     model.formulation = Formulation { gradient, pressure_stabilization: scene.formulation.pressure_stabilization };
     model.activation = activation;
+    model.process = super::process::build_process(&scene.obstacles, scene.nozzle.as_ref(), &model.mesh, dir, registry)
+        .map_err(err)?;
     for (i, b) in scene.boundary.iter().enumerate() {
         add_boundary(&mut model, b, &format!("boundary[{i}]")).map_err(err)?;
     }

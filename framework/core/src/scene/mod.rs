@@ -8,6 +8,7 @@ mod build;
 mod load;
 mod overrides;
 mod plan;
+mod process;
 mod schema;
 mod structure;
 

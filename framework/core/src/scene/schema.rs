@@ -51,6 +51,11 @@ pub struct Scene {
     pub tying: Option<PluginSpec>,
     /// Element activation and failure detection (used when `effects.activation`).
     pub activation: Option<ActivationSpec>,
+    /// Rigid obstacles: print bed, formwork, walls (used when `effects.contact`).
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// The nozzle of a 2D print: path, slot, walls and inlet (used when `effects.inlet`).
+    pub nozzle: Option<NozzleSpec>,
     /// What `strata accuracy` measures the error of (the engine ignores this table).
     pub verification: Option<VerificationSpec>,
 }
@@ -157,6 +162,79 @@ fn default_monitored_layers() -> usize {
     3
 }
 
+/// `[[obstacles]]`: a rigid, axis-aligned box the material cannot enter.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Name (history columns `<name>_force_x`, …).
+    pub name: String,
+    /// Lower corner, m (`dim` numbers).
+    pub lower: Vec<f64>,
+    /// Upper corner, m (`dim` numbers).
+    pub upper: Vec<f64>,
+    /// `"frictionless"` (default) or `"sticking"` (no slip).
+    #[serde(default = "frictionless")]
+    pub contact: String,
+    /// Whether it moves with the nozzle (`[nozzle]` path; default false: fixed).
+    #[serde(default)]
+    pub moves_with_nozzle: bool,
+}
+
+fn frictionless() -> String {
+    "frictionless".into()
+}
+
+/// `[nozzle]`: a 2D plane-strain slot nozzle. Its outlet centre follows `path`; its two walls
+/// (rigid obstacles moving with it) bound the slot of `width`; the inlet row (node set `inlet_set`
+/// of the initial mesh, at `inlet_height` above the outlet) is pushed down at `v_in = Q/d`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NozzleSpec {
+    /// `"straight"` (along +x, `length` at `speed`) or a `.rhai` process script defining the path
+    /// (and possibly the rate), relative to the scene file.
+    pub path: String,
+    /// Outlet centre at `t = 0`, m (`[x, y]`).
+    pub origin: [f64; 2],
+    /// Length of a straight path, m.
+    pub length: Option<f64>,
+    /// Printing speed `v` of a straight path, m/s (also the `v` of `Q = k_Q v h`).
+    pub speed: Option<f64>,
+    /// Slot width `d`, m.
+    pub width: f64,
+    /// Standoff `h`: height of the outlet above the print bed, m (the `h` of `Q = k_Q v h`).
+    pub standoff: f64,
+    /// Height of the inlet row above the outlet, m.
+    pub inlet_height: f64,
+    /// Height of a new row of cells at the inlet, m (the remesher's spacing is a good choice).
+    pub spacing: f64,
+    /// Thickness of each wall, m (default: the slot width).
+    pub wall_thickness: Option<f64>,
+    /// Height of the walls above the outlet, m (default: twice the inlet height).
+    pub wall_height: Option<f64>,
+    /// Contact on the walls: `"frictionless"` (default) or `"sticking"`.
+    #[serde(default = "frictionless")]
+    pub walls: String,
+    /// Flow-rate factor `k_Q` of `Q = k_Q v h` (per unit depth; default 1: the layer height is `h`).
+    #[serde(default = "one")]
+    pub flow_factor: f64,
+    /// Time over which the rate ramps up from 0, s (default 0).
+    #[serde(default)]
+    pub ramp_time: f64,
+    /// A `.rhai` script defining `fn rate(t)` (m²/s per unit depth), instead of `k_Q v h`.
+    pub rate: Option<String>,
+    /// Node set of the initial mesh holding the inlet row (default `top`).
+    #[serde(default = "default_inlet_set")]
+    pub inlet_set: String,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn default_inlet_set() -> String {
+    "top".into()
+}
+
 /// One more body of the mesh: a mesh specification like `[mesh]` and a name prefix.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -215,9 +293,12 @@ pub struct Effects {
     /// Tying of non-matching meshes (needs `[tying]`).
     #[serde(default)]
     pub tying: bool,
-    /// Extrusion through an inlet.
+    /// Extrusion through the inlet of a moving nozzle (needs `[nozzle]` and `contact`).
     #[serde(default)]
     pub inlet: bool,
+    /// Non-penetration of rigid obstacles (needs `[[obstacles]]` or `[nozzle]`).
+    #[serde(default)]
+    pub contact: bool,
     /// Element activation along the nozzle path.
     #[serde(default)]
     pub activation: bool,

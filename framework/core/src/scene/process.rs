@@ -1,0 +1,177 @@
+//! The printing process of a scene: `[[obstacles]]` (effect `contact`) and `[nozzle]` (effect
+//! `inlet`) to the model's [`Process`].
+
+use super::schema::{NozzleSpec, ObstacleSpec};
+use crate::mesh::Mesh;
+use crate::model::{ContactKind, Inlet, Process, RigidObstacle};
+use crate::plugin::Registry;
+use crate::process::{InletRate, NozzleMotion, ProcessProgram, RateSchedule, line};
+use nalgebra::Vector3;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Relative tolerance on the inlet row's height (nodes placed by a mesh generator).
+const LEVEL_TOLERANCE: f64 = 1e-9;
+
+fn contact_kind(word: &str, key: &str) -> Result<ContactKind, String> {
+    ContactKind::from_word(word)
+        .ok_or_else(|| format!("`{key}` = \"{word}\": allowed are {}", ContactKind::WORDS.join(", ")))
+}
+
+fn positive(v: f64, key: &str) -> Result<f64, String> {
+    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(format!("`{key}` = {v}: must be a finite number > 0 (m)")) }
+}
+
+fn corner(v: &[f64], dim: usize, key: &str) -> Result<Vector3<f64>, String> {
+    if v.len() != dim || v.iter().any(|x| !x.is_finite()) {
+        return Err(format!("`{key}` = {v:?}: must be {dim} finite coordinates (m)"));
+    }
+    let mut x = Vector3::zeros();
+    x.as_mut_slice()[..dim].copy_from_slice(v);
+    Ok(x)
+}
+
+/// The nozzle's motion and the process script's program (if the path is a script).
+fn nozzle_motion(spec: &NozzleSpec, dir: &Path, registry: &Registry) -> Result<(Arc<dyn NozzleMotion>, f64), String> {
+    let origin = Vector3::new(spec.origin[0], spec.origin[1], 0.0);
+    if origin.iter().any(|x| !x.is_finite()) {
+        return Err(format!("`nozzle.origin` = {:?}: coordinates must be finite (m)", spec.origin));
+    }
+    if spec.path.ends_with(".rhai") {
+        let program = load_script(&spec.path, "nozzle.path", dir, registry)?;
+        let path = program.path.ok_or(format!("`nozzle.path`: {} defines no nozzle path", spec.path))?;
+        let start = path.motion().position(0.0)?;
+        if (start - origin).norm() > LEVEL_TOLERANCE * origin.norm().max(spec.width) {
+            return Err(format!(
+                "`nozzle.origin` = {:?}, but the path of {} starts at [{}, {}] (they must agree)",
+                spec.origin, spec.path, start.x, start.y
+            ));
+        }
+        let speed = match spec.speed {
+            Some(v) => positive(v, "nozzle.speed")?,
+            None => path.motion().velocity(0.0)?.norm(),
+        };
+        let motion: Arc<dyn NozzleMotion> = match path {
+            crate::process::ProcessPath::Function(f) => f,
+            crate::process::ProcessPath::Segments(p) => p,
+        };
+        return Ok((motion, speed));
+    }
+    if spec.path != "straight" {
+        return Err(format!("`nozzle.path` = \"{}\": allowed are \"straight\" or a .rhai file", spec.path));
+    }
+    let length = positive(spec.length.ok_or("`nozzle.length` (m) is required for a straight path")?, "nozzle.length")?;
+    let speed = positive(spec.speed.ok_or("`nozzle.speed` (m/s) is required for a straight path")?, "nozzle.speed")?;
+    Ok((Arc::new(line(origin, origin + Vector3::new(length, 0.0, 0.0), speed)?), speed))
+}
+
+fn load_script(file: &str, key: &str, dir: &Path, registry: &Registry) -> Result<ProcessProgram, String> {
+    let scripts = registry
+        .process_scripts()
+        .ok_or(format!("`{key}` names a rhai script, but this program has no script host (use the strata CLI)"))?;
+    scripts.load(&dir.join(file))
+}
+
+/// The process of a scene: the obstacles, and with a `[nozzle]` its walls (two obstacles
+/// `nozzle_rear`, `nozzle_front`) and its inlet (new cells join the block of the inlet row's
+/// cells).
+pub(crate) fn build_process(
+    obstacles: &[ObstacleSpec],
+    nozzle: Option<&NozzleSpec>,
+    mesh: &Mesh,
+    dir: &Path,
+    registry: &Registry,
+) -> Result<Process, String> {
+    let dim = mesh.dim;
+    let motion = nozzle.map(|n| nozzle_motion(n, dir, registry)).transpose()?;
+    let mut process = Process::default();
+    for (i, o) in obstacles.iter().enumerate() {
+        let key = format!("obstacles[{i}]");
+        if o.name.is_empty() || o.name.contains([',', ' ', '"']) {
+            return Err(format!("`{key}.name` = {:?}: a name without spaces, commas or quotes", o.name));
+        }
+        let moving = match (o.moves_with_nozzle, &motion) {
+            (true, None) => return Err(format!("`{key}.moves_with_nozzle` = true needs a `[nozzle]`")),
+            (true, Some((m, _))) => Some(m.clone()),
+            (false, _) => None,
+        };
+        let obstacle = RigidObstacle {
+            name: o.name.clone(),
+            lower: corner(&o.lower, dim, &format!("{key}.lower"))?,
+            upper: corner(&o.upper, dim, &format!("{key}.upper"))?,
+            contact: contact_kind(&o.contact, &format!("{key}.contact"))?,
+            motion: moving,
+        };
+        obstacle.validate(dim).map_err(|e| format!("`{key}`: {e}"))?;
+        process.obstacles.push(obstacle);
+    }
+    let Some(spec) = nozzle else { return Ok(process) };
+    let (motion, speed) = motion.expect("built with the nozzle");
+    if dim != 2 {
+        return Err("`[nozzle]` is a 2D plane-strain slot nozzle; this mesh is 3D".into());
+    }
+    let d = positive(spec.width, "nozzle.width")?;
+    let h = positive(spec.standoff, "nozzle.standoff")?;
+    let inlet_height = positive(spec.inlet_height, "nozzle.inlet_height")?;
+    let spacing = positive(spec.spacing, "nozzle.spacing")?;
+    let wall = positive(spec.wall_thickness.unwrap_or(d), "nozzle.wall_thickness")?;
+    let wall_height = positive(spec.wall_height.unwrap_or(2.0 * inlet_height), "nozzle.wall_height")?;
+    if wall_height < inlet_height {
+        return Err(format!(
+            "`nozzle.wall_height` = {wall_height} m is below `nozzle.inlet_height` = {inlet_height} m: the walls must reach the inlet"
+        ));
+    }
+    let walls = contact_kind(&spec.walls, "nozzle.walls")?;
+    let [ox, oy] = spec.origin;
+    for (name, x0, x1) in
+        [("nozzle_rear", ox - d / 2.0 - wall, ox - d / 2.0), ("nozzle_front", ox + d / 2.0, ox + d / 2.0 + wall)]
+    {
+        process.obstacles.push(RigidObstacle {
+            name: name.into(),
+            lower: Vector3::new(x0, oy, 0.0),
+            upper: Vector3::new(x1, oy + wall_height, 0.0),
+            contact: walls,
+            motion: Some(motion.clone()),
+        });
+    }
+    let rate: Arc<dyn InletRate> = match &spec.rate {
+        Some(file) => {
+            let program = load_script(file, "nozzle.rate", dir, registry)?;
+            program.rate.ok_or(format!("`nozzle.rate`: {file} defines no `fn rate(t)`"))?
+        }
+        None => {
+            let k = spec.flow_factor;
+            if !(k.is_finite() && k > 0.0) {
+                return Err(format!("`nozzle.flow_factor` = {k}: must be a finite number > 0"));
+            }
+            Arc::new(
+                RateSchedule::new(0.0, f64::INFINITY, spec.ramp_time, crate::process::slot_flow_rate(k, speed, h))
+                    .map_err(|e| format!("`nozzle.ramp_time`: {e}"))?,
+            )
+        }
+    };
+    let row = mesh.named_nodes(&spec.inlet_set).ok_or_else(|| {
+        format!(
+            "`nozzle.inlet_set` = \"{}\": the mesh has no such set; it has: {}",
+            spec.inlet_set,
+            mesh.set_names().join(", ")
+        )
+    })?;
+    let level = oy + inlet_height;
+    let tolerance = LEVEL_TOLERANCE * level.abs().max(d);
+    for &n in &row {
+        let x = mesh.nodes[n];
+        if (x.y - level).abs() > tolerance || (x.x - ox).abs() > d / 2.0 + tolerance {
+            return Err(format!(
+                "`nozzle.inlet_set` = \"{}\": node at [{}, {}] is not on the inlet line y = origin.y + inlet_height = {level}, |x − {ox}| ≤ d/2",
+                spec.inlet_set, x.x, x.y
+            ));
+        }
+    }
+    let block = (0..mesh.n_cells())
+        .find(|&c| mesh.cell(c).iter().any(|n| row.contains(n)))
+        .map(|c| mesh.cell_block[c])
+        .ok_or(format!("`nozzle.inlet_set` = \"{}\": no cell touches the inlet row", spec.inlet_set))?;
+    process.inlet = Some(Inlet { motion, rate, width: d, inlet_height, spacing, set: spec.inlet_set.clone(), block });
+    Ok(process)
+}
