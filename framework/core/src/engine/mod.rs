@@ -3,10 +3,14 @@
 
 mod activation;
 mod assemble;
+mod balance;
 mod checkpoint;
 mod condensation;
+mod contact;
 mod failure;
+mod inlet;
 mod newton;
+mod process;
 mod remesh;
 mod run;
 mod settings;
@@ -16,6 +20,7 @@ mod step;
 mod system;
 
 pub use assemble::EvaluationFailure;
+pub use balance::MeasureBalance;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
 pub use failure::{FailureEvent, FailureKind, StructureState};
 pub use newton::{IterationNorms, NewtonFailure, NewtonReport};
