@@ -11,16 +11,20 @@
 //!    `p` is the Kirchhoff mean stress (docs/theory.md: tension positive, so compression is
 //!    negative): `p = J σ_m`, and `J`, like the finite-strain corrections, differs from 1 by
 //!    `ε ≤ ρ0 g H/(K + 4G/3)` ≈ 8e-4. The closed form is `p = -K/(K + 4G/3) ρ0 g (H - Y)`.
-//!    (A Bingham fluid with a small yield stress in the same walls did not converge in the first
-//!    step: Newton stagnates at |R_u| ≈ 1–5 N, probably points switching between yield and no
-//!    yield.) Remeshing at every step must not make the column drift: the end state equals the
+//!    Remeshing at every step must not make the column drift: the end state equals the
 //!    state right after the first remesh, is within the discretisation error of the run without
 //!    remeshing, and the domain area is unchanged by the remeshes.
 //! 2. **Slumping Bingham block**: a block with a low yield stress on a no-slip bed, free sides
 //!    and top, quasi-static (Stokes-like viscoplastic flow), remeshed at every step while its
 //!    height drops by more than 10 %. The remeshes themselves keep the area (round-off), the
 //!    report states the areas and quality of the meshes, and the total area change stays within
-//!    measured bounds (it exceeds the elastic `ρ0 g H / K`: see the comments at the assertions).
+//!    measured bounds (it exceeds the elastic `ρ0 g H / K`: see the comments at the assertions),
+//!    while the stress-free area `Σ A/J` (the mass) is conserved to round-off by the projection.
+//! 3. **Viscoplastic column at rest**: the column of a Bingham fluid (`τ0 = 10 Pa`): hydrostatic
+//!    pressure `-ρ0 g (H - Y)` and no drift over 20 remeshes at rest.
+//! 4. **Projection** (engine/projection.rs): a uniform state is kept bit for bit, a linear `ln J`
+//!    is carried exactly up to the mass repair, the material's `J_e` follows the projected `J`,
+//!    and nodes inserted on a fixed boundary edge take the Dirichlet conditions of their set.
 
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -108,12 +112,17 @@ const COLUMN_DT: f64 = 0.1;
 
 /// The column run over `steps` steps; returns the simulation and the step reports.
 fn column(remesh: bool, steps: usize) -> (Simulation, Vec<StepReport>) {
+    column_of(COLUMN_TAU0, remesh, steps)
+}
+
+/// The column of yield stress `tau0` (viscosity [`COLUMN_ETA`]) run over `steps` steps.
+fn column_of(tau0: f64, remesh: bool, steps: usize) -> (Simulation, Vec<StepReport>) {
     let mesh = rectangle_mesh(
         [0.0, 0.0],
         [COLUMN_WIDTH, COLUMN_HEIGHT],
         [(COLUMN_WIDTH / SPACING).round() as usize, (COLUMN_HEIGHT / SPACING).round() as usize],
     );
-    let mut model = Model::new(mesh, bingham(COLUMN_TAU0, COLUMN_ETA));
+    let mut model = Model::new(mesh, bingham(tau0, COLUMN_ETA));
     model.gravity = Some(Vector3::new(0.0, -G_ACC, 0.0));
     fix(&mut model, "left", 0);
     fix(&mut model, "right", 0);
@@ -278,16 +287,230 @@ fn slumping_bingham_block_keeps_its_area_through_remeshing() {
     assert!(height < 0.9 * BLOCK_SIZE, "the block slumps by more than 10 %: height {height} m");
     // The remeshes keep the boundary: round-off only.
     assert!(remesh_change.abs() < 1e-10 * a0, "the remeshes changed the area by {remesh_change:e} m²");
+    // Mass: the stress-free area `Σ A_c/J_c` (the mass over `ρ0`) is conserved exactly without
+    // remeshing, and through the remeshes by the projection of `J` (engine/projection.rs:
+    // incremental recovery of ln J plus the mass repair). Measured: -3.6e-15 (nearest-neighbour
+    // `J` before the projection: -8.4e-3; the recovery without the repair: -7.3e-3). Bound 1e-12:
+    // round-off of 39 remeshes of sums over 200 cells.
+    let (_, _, v0) = reference_volume(&sim);
+    assert!(((v0 - a0) / a0).abs() < 1e-12, "stress-free area changed by {:e} relative", (v0 - a0) / a0);
     // The elastic volumetric strain is at most ρ0 g H / K = 4e-4. The stabilised linear elements
     // enforce the volume constraint only weakly (cell J spreads to [0.77, 1.29] in the plain
     // run), so the flowing block without remeshing changes its area by 1.1e-3 (measured); with
-    // remeshing by 3.6e-3 (measured): a new cell takes `J_n` of the nearest old cell, which does
-    // not conserve the stress-free area `Σ A_c/J_c` (measured -8.4e-3 over the run, exactly
-    // conserved without remeshing). The bounds (2e-3 and 5e-3) flag a doubling of the plain
-    // error and a 40 % growth of the remeshed one.
+    // remeshing by 3.7e-3 (measured; 3.6e-3 with nearest-neighbour `J`): the mass is kept, but the
+    // weak constraint drifts further when the cells change at every step. (A projection that
+    // smooths `J` everywhere at every remesh, `J_new = P(x_new)`, measured 8e-5, but it changes
+    // cells that the remesh keeps, drifts at rest and gains 2.2 % of mass.) The bounds (2e-3 and
+    // 5e-3) flag a doubling of the plain error and a 35 % growth of the remeshed one.
     assert!(plain_change.abs() < 2e-3, "area changed by {plain_change:e} relative without remeshing");
     assert!(change.abs() < 5e-3, "area changed by {change:e} relative with remeshing");
     // Quality floor 0.3 (measured 0.53 after 40 steps of shear): the remesher must keep the cells
     // well shaped while the block spreads.
     assert!(q_min > 0.3, "mesh quality after a remesh fell to {q_min}");
+}
+
+/// Yield stress of the viscoplastic column: far below the elastic deviatoric stress of the
+/// column (`q ≈ 160 Pa` at the bed), so every point flows in the first step and the deviatoric
+/// stress relaxes to the yield surface, `q = √3 τ0`.
+const FLUID_TAU0: f64 = 10.0;
+const FLUID_STEPS: usize = 30;
+
+/// The column of a Bingham fluid (`τ0 = 10 Pa`, `η = 10 Pa s`) at rest between roller walls.
+/// Once the overstress has relaxed (time constant `η/G = 1e-4 s`, a thousandth of a step), the
+/// deviator is at most `q = √3 τ0`, so in uniaxial strain `|σ_m - σ_yy| ≤ (2/3) q` and the pressure
+/// is hydrostatic: `p = J σ_m = -ρ0 g (H - Y)` up to `(2/3)√3 τ0 = 11.5 Pa`, the factor `J`
+/// (`ε ρ0 g H`, `ε ≤ ρ0 g H / K = 8e-4`) and the discretisation (1 % of `ρ0 g H`, as for the
+/// elastic column). Remeshing at every step must not make it drift: from step 10 on the state is
+/// at rest, and 20 more remeshes change it only at the Newton tolerance.
+#[test]
+fn viscoplastic_column_is_hydrostatic_and_does_not_drift() {
+    let (sim, reports) = column_of(FLUID_TAU0, true, FLUID_STEPS);
+    let (early, _) = column_of(FLUID_TAU0, true, 10);
+    assert_eq!(reports.iter().filter(|r| r.remesh.is_some()).count(), FLUID_STEPS - 1);
+    let weight = RHO * G_ACC * COLUMN_HEIGHT;
+    let bound = 2.0 / 3.0 * 3f64.sqrt() * FLUID_TAU0 + weight * weight / BULK + 0.01 * weight;
+    let mut worst = 0.0f64;
+    for (node, x0) in sim.initial_positions.iter().enumerate() {
+        // Interior nodes, as for the elastic column (O(h) boundary layers at the top and bed).
+        if x0.y < 2.0 * SPACING || x0.y > COLUMN_HEIGHT - 2.0 * SPACING {
+            continue;
+        }
+        worst = worst.max((sim.pressure[node] + RHO * G_ACC * (COLUMN_HEIGHT - x0.y)).abs());
+    }
+    let (mut du, mut dp) = (0.0f64, 0.0f64);
+    for (node, x0) in sim.initial_positions.iter().enumerate() {
+        let (e, distance) = nearest(&early.initial_positions, x0);
+        assert!(distance < 1e-12, "node {node} at {x0:?} is no particle of the 10-step run");
+        du = du.max((sim.displacement[node] - early.displacement[e]).norm());
+        dp = dp.max((sim.pressure[node] - early.pressure[e]).abs());
+    }
+    let u_scale = sim.displacement.iter().map(|u| u.norm()).fold(0.0, f64::max);
+    let iterations: Vec<usize> = reports.iter().map(|r| r.newton_iterations()).collect();
+    eprintln!(
+        "viscoplastic column: largest interior |p + ρ0 g (H - Y)| = {worst:.3e} Pa (bound {bound:.3e} Pa); drift \
+         from step 10 to {FLUID_STEPS}: |Δu| {du:.3e} m (max |u| {u_scale:.3e} m), |Δp| {dp:.3e} Pa; Newton \
+         iterations {iterations:?}"
+    );
+    assert!(worst < bound, "pressure off the hydrostatic closed form by {worst} Pa");
+    // At rest: 20 remeshes of unchanged cells carry the states exactly, so only the Newton
+    // tolerance (rtol 1e-8 of the increments) remains; 1e-8 of the scales leaves a margin.
+    assert!(du < 1e-8 * u_scale, "displacement drifted by {du} m over the remeshes");
+    assert!(dp < 1e-8 * weight, "pressure drifted by {dp} Pa over the remeshes");
+}
+
+/// The elastic volume ratio of a fresh-concrete state, `J_e = √det b_e` (`b_e` from the output
+/// fields, row-major first).
+fn elastic_volume_ratios(sim: &Simulation) -> Vec<f64> {
+    let points = sim.stress_points();
+    (0..points.len())
+        .map(|k| {
+            let block = &sim.material_blocks()[points.block[k]];
+            let mut out = vec![0.0; block.state_fields().iter().map(|f| f.components).sum()];
+            block.write_state(sim.point_slot(k), &mut out);
+            nalgebra::Matrix3::from_row_slice(&out[..9]).determinant().sqrt()
+        })
+        .collect()
+}
+
+/// The material state learns the projected volume ratio: for the non-aging, isochorically flowing
+/// law `J_e = J` at every point (both start at 1 and are multiplied by `det f` at every step), and
+/// a remesh that projects `J` must rescale `b_e` so that this still holds (nearest-neighbour
+/// `b_e` with a projected `J` would break it by the projection's change of `J`, up to 1e-4 here).
+/// Tolerance 1e-12: round-off of `det` and of the rescaling.
+#[test]
+fn remeshed_states_keep_their_elastic_volume_equal_to_j() {
+    for (tau0, steps) in [(COLUMN_TAU0, 3), (FLUID_TAU0, 3)] {
+        let (sim, _) = column_of(tau0, true, steps);
+        let j_e = elastic_volume_ratios(&sim);
+        let (mut worst, mut spread) = (0.0f64, 0.0f64);
+        for (k, (&j, &je)) in sim.jacobian.iter().zip(&j_e).enumerate() {
+            worst = worst.max((je / j - 1.0).abs());
+            spread = spread.max((j - sim.jacobian[0]).abs());
+            assert!(j.is_finite() && j > 0.0, "point {k}: J = {j}");
+        }
+        eprintln!("τ0 = {tau0}: max |J_e/J - 1| = {worst:.3e} after {steps} steps (J spread {spread:.3e})");
+        assert!(spread > 1e-6, "the test needs a non-uniform J (spread {spread})");
+        assert!(worst < 1e-12, "J_e differs from the projected J by {worst} (relative)");
+    }
+}
+
+/// A uniform state is kept bit for bit by a remesh that changes the cells: `J` (set uniform by
+/// hand, 0.97) and the material states (fresh, uniform: `b_e = I`). The first, unloaded step keeps `f = I`
+/// exactly; the second step remeshes the structured mesh (its alternating diagonals are flipped to
+/// the Delaunay choice).
+#[test]
+fn a_uniform_state_is_kept_exactly_by_a_remesh() {
+    let mesh = rectangle_mesh([0.0, 0.0], [0.1, 0.1], [5, 5]);
+    let mut model = Model::new(mesh, bingham(COLUMN_TAU0, COLUMN_ETA));
+    fix(&mut model, "bottom", 0);
+    fix(&mut model, "bottom", 1);
+    let mut sim = simulation(model, true);
+    let j0 = 0.97;
+    sim.jacobian.iter_mut().for_each(|j| *j = j0);
+    let state_before = state_values(&sim);
+    let cells_before = sim.model.mesh.cells.clone();
+    sim.advance(0.1).expect("unloaded step");
+    let report = sim.advance(0.1).expect("unloaded step with a remesh");
+    assert!(report.remesh.is_some(), "the second step remeshes");
+    assert_ne!(sim.model.mesh.cells, cells_before, "the remesh changes the cells");
+    assert!(sim.jacobian.iter().all(|j| j.to_bits() == j0.to_bits()), "J not kept exactly: {:?}", sim.jacobian);
+    // The states age with the steps (age, modulus factor), so compare them with each other, and
+    // `b_e` with the initial one.
+    let after = state_values(&sim);
+    let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    assert!(after.iter().all(|s| same(s, &after[0])), "the states are no longer uniform");
+    assert!(same(&after[0][..9], &state_before[0][..9]), "b_e changed: {:?}", &after[0][..9]);
+}
+
+/// The output values of the committed state of every stress point.
+fn state_values(sim: &Simulation) -> Vec<Vec<f64>> {
+    let points = sim.stress_points();
+    (0..points.len())
+        .map(|k| {
+            let block = &sim.material_blocks()[points.block[k]];
+            let mut out = vec![0.0; block.state_fields().iter().map(|f| f.components).sum()];
+            block.write_state(sim.point_slot(k), &mut out);
+            out
+        })
+        .collect()
+}
+
+/// A linear `ln J` (set by hand over the cell centroids, `ln J = 0.05 (x + 2y)/L`) is carried by
+/// the projection up to one common factor (the mass repair, which makes the stress-free area
+/// `Σ A/J` equal before and after the remesh to round-off), where the nearest value is off by the
+/// field's change over the distance between the new and the old point, up to 0.05·h/L ≈ 1e-2.
+/// Tolerances: 1e-12 for the common factor (round-off of the recovery's least-squares fits, which
+/// reproduce a linear field) and for the stress-free area (round-off of 50 summed cells).
+#[test]
+fn a_linear_log_volume_ratio_is_projected_exactly_and_mass_is_kept() {
+    let size = 0.1;
+    let mesh = rectangle_mesh([0.0, 0.0], [size, size], [5, 5]);
+    let mut model = Model::new(mesh, bingham(COLUMN_TAU0, COLUMN_ETA));
+    fix(&mut model, "bottom", 0);
+    fix(&mut model, "bottom", 1);
+    let mut sim = simulation(model, true);
+    let field = |x: &Vector3<f64>| (0.05 * (x.x + 2.0 * x.y) / size).exp();
+    let centroid = |mesh: &Mesh, c: usize| mesh.cell(c).iter().map(|&n| mesh.nodes[n]).sum::<Vector3<f64>>() / 3.0;
+    let n = sim.model.mesh.n_cells();
+    sim.jacobian = (0..n).map(|c| field(&centroid(&sim.model.mesh, c))).collect();
+    let stress_free = |sim: &Simulation| -> f64 {
+        let mesh = &sim.model.mesh;
+        (0..mesh.n_cells()).map(|c| mesh.cell_measure(c, &mesh.nodes) / sim.jacobian[c]).sum()
+    };
+    sim.advance(0.1).expect("unloaded step");
+    let before = stress_free(&sim);
+    sim.advance(0.1).expect("unloaded step with a remesh");
+    let after = stress_free(&sim);
+    let mesh = &sim.model.mesh;
+    let factors: Vec<f64> = (0..mesh.n_cells()).map(|c| sim.jacobian[c] / field(&centroid(mesh, c))).collect();
+    let changed = factors.iter().filter(|f| (**f - 1.0).abs() > 1e-12).count();
+    let common = factors.iter().copied().fold(f64::NAN, f64::max);
+    let spread =
+        factors.iter().filter(|f| (**f - 1.0).abs() > 1e-12).map(|f| (f / common - 1.0).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "linear ln J: {changed} of {} points rescaled by the mass repair (factor {common:.6}, spread {spread:.1e}); \
+         stress-free area {before:.6e} -> {after:.6e}",
+        mesh.n_cells()
+    );
+    assert!(spread < 1e-12, "the projected J is not the linear field times one factor (spread {spread})");
+    assert!((common - 1.0).abs() < 1e-3, "the mass repair factor {common} is not a small correction");
+    assert!((after - before).abs() < 1e-12 * before, "stress-free area {before} -> {after}");
+}
+
+/// Nodes the remesher inserts on a fixed boundary edge join its Dirichlet conditions: a 5×5 mesh
+/// of spacing 0.04 remeshed with the target spacing 0.02 splits every bottom edge (longer than
+/// 1.5 h); the inserted nodes belong to the set `bottom` (both edge ends do), and every node on
+/// the bed must be fixed in both directions.
+#[test]
+fn inserted_boundary_nodes_take_the_dirichlet_conditions_of_their_set() {
+    let mesh = rectangle_mesh([0.0, 0.0], [0.2, 0.2], [5, 5]);
+    let mut model = Model::new(mesh, bingham(COLUMN_TAU0, COLUMN_ETA));
+    model.gravity = Some(Vector3::new(0.0, -G_ACC, 0.0));
+    fix(&mut model, "bottom", 0);
+    fix(&mut model, "bottom", 1);
+    let old_bed = model.dirichlet[0].nodes.len();
+    // Alpha 3: the structured cells (circumradius 0.028) are kept by the first alpha shape.
+    let settings = Pfem2dSettings { every: 1, alpha: 3.0, ..Pfem2dSettings::new(0.02) };
+    let plugins = Plugins {
+        integrator: Box::new(QuasiStatic),
+        linear_solver: Box::new(strata::solver::FaerLu::new()),
+        remesher: Some(Box::new(Pfem2d::new(settings).expect("valid settings"))),
+        tying: None,
+    };
+    let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model");
+    sim.advance(0.01).expect("first step");
+    let report = sim.advance(0.01).expect("step with a remesh");
+    assert!(report.remesh.is_some());
+    let bed: Vec<usize> = (0..sim.model.mesh.n_nodes()).filter(|&i| sim.initial_positions[i].y.abs() < 1e-12).collect();
+    for d in &sim.model.dirichlet {
+        for node in &bed {
+            assert!(d.nodes.contains(node), "bed node {node} is free in component {}", d.component);
+        }
+    }
+    eprintln!("bed nodes: {old_bed} -> {}", bed.len());
+    assert!(bed.len() > old_bed, "the remesh inserted no bed nodes ({old_bed} -> {})", bed.len());
+    // The fixed nodes stayed on the bed: no displacement there.
+    for node in &bed {
+        assert!(sim.displacement[*node].norm() < 1e-15, "bed node {node} moved by {:?}", sim.displacement[*node]);
+    }
 }

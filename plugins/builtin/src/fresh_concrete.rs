@@ -212,6 +212,12 @@ impl MaterialLaw for FreshConcrete {
         self.density
     }
 
+    /// `b_e ← ratio^{2/3} b_e`: the elastic volume ratio `J_e = √det b_e` scales by `ratio`,
+    /// `b̄_e` is kept (every other internal variable is history carried by nearest neighbour).
+    fn rescale_volume(&self, state: &mut FreshConcreteState, ratio: f64) {
+        state.b_e *= (ratio * ratio).cbrt();
+    }
+
     fn state_fields(&self) -> &'static [StateField] {
         &[
             StateField { name: "elastic_left_cauchy_green", components: 9 },

@@ -63,6 +63,12 @@ impl MaterialLaw for LogStrainElastic {
         self.density
     }
 
+    /// `b_e ← ratio^{2/3} b_e`: the elastic volume ratio `J_e = √det b_e` scales by `ratio`,
+    /// `b̄_e` is kept (every other internal variable is history carried by nearest neighbour).
+    fn rescale_volume(&self, state: &mut Matrix3<f64>, ratio: f64) {
+        *state *= (ratio * ratio).cbrt();
+    }
+
     fn state_fields(&self) -> &'static [StateField] {
         &[StateField { name: "elastic_left_cauchy_green", components: 9 }]
     }

@@ -25,6 +25,8 @@ pub enum EvaluationFailure {
         cell: usize,
         /// `det f`.
         det_f: f64,
+        /// Centroid of the cell at the start of the step.
+        at: Vector3<f64>,
     },
     /// A material law rejected the update.
     Material {
@@ -38,7 +40,9 @@ pub enum EvaluationFailure {
 impl std::fmt::Display for EvaluationFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::InvertedCell { cell, det_f } => write!(f, "cell {cell} inverted (det f = {det_f:e})"),
+            Self::InvertedCell { cell, det_f, at } => {
+                write!(f, "cell {cell} at ({:.4e}, {:.4e}, {:.4e}) inverted (det f = {det_f:e})", at.x, at.y, at.z)
+            }
             Self::Material { cell, reason } => write!(f, "material update failed in cell {cell}: {reason}"),
         }
     }
@@ -89,10 +93,17 @@ impl Simulation {
         self.cell_gradients.par_iter().enumerate().try_for_each(|(c, gradients)| {
             let det_f = self.deformation_gradient_of(mesh.cell(c), gradients, per).determinant();
             if det_f.is_nan() || det_f <= 0.0 {
-                return Err(EvaluationFailure::InvertedCell { cell: c, det_f });
+                return Err(EvaluationFailure::InvertedCell { cell: c, det_f, at: self.cell_centroid(c) });
             }
             Ok(())
         })
+    }
+
+    /// Centroid of cell `c` at the start of the step.
+    fn cell_centroid(&self, c: usize) -> Vector3<f64> {
+        let mesh = &self.model.mesh;
+        let nodes = mesh.cell(c);
+        nodes.iter().map(|&n| mesh.nodes[n]).sum::<Vector3<f64>>() / nodes.len() as f64
     }
 
     /// Stress updates of all points at the current unknowns.
@@ -108,7 +119,8 @@ impl Simulation {
                     let f = self.incremental_deformation_gradient(k);
                     let det_f = f.determinant();
                     if det_f.is_nan() || det_f <= 0.0 {
-                        return Err(EvaluationFailure::InvertedCell { cell: self.points.parts(k)[0].cell, det_f });
+                        let cell = self.points.parts(k)[0].cell;
+                        return Err(EvaluationFailure::InvertedCell { cell, det_f, at: self.cell_centroid(cell) });
                     }
                     let deposited = self.deposition_time[k];
                     Ok(StressPointInput {

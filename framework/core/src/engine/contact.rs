@@ -84,7 +84,16 @@ impl Simulation {
         let boxes: Vec<_> = obstacles.iter().map(|o| box_at(o, t)).collect::<Result<_, _>>()?;
         let used = self.used_nodes();
         let mut contacts: Vec<Contact> = std::mem::take(&mut self.contacts);
-        contacts.retain(|c| c.node < used.len() && used[c.node]);
+        // A kept contact ends where the node has slid off its face (past the face's edges).
+        let on_face = |c: &Contact| {
+            let (lo, hi) = &boxes[c.obstacle];
+            let x = self.model.mesh.nodes[c.node];
+            (0..dim).filter(|&k| k != c.axis).all(|k| {
+                let predicted = x[k] + dt * self.velocity[c.node * dim + k];
+                predicted >= lo[k] - touch && predicted <= hi[k] + touch
+            })
+        };
+        contacts.retain(|c| c.node < used.len() && used[c.node] && on_face(c));
         // One contact per node and face axis (a node in a corner may touch two obstacles).
         let n_nodes = self.model.mesh.n_nodes();
         let mut taken = vec![[false; 3]; n_nodes];

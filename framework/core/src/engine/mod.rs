@@ -11,6 +11,7 @@ mod failure;
 mod inlet;
 mod newton;
 mod process;
+mod projection;
 mod remesh;
 mod run;
 mod settings;

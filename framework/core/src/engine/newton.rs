@@ -149,7 +149,10 @@ impl Simulation {
             last.correction_p = correction.1;
             self.counters.newton_iterations += 1;
         }
-        Err(NewtonFailure::IterationCap { last: *iterations.last().expect("at least one iterate") })
+        // The last iterate was not solved: report the correction that led to it.
+        let mut last = *iterations.last().expect("at least one iterate");
+        (last.correction_u, last.correction_p) = last_correction;
+        Err(NewtonFailure::IterationCap { last })
     }
 
     /// Norms of the free part of the step's solution: `|Δu|` and `|p|`.

@@ -25,7 +25,14 @@ impl Simulation {
         }
         let remeshed = remesher.remesh(mesh)?;
         let report = remeshed.report;
+        let mut new_index = vec![None; mesh.n_nodes()];
+        for (new, old) in remeshed.node_source.iter().enumerate() {
+            if let Some(old) = old.filter(|&o| o < new_index.len()) {
+                new_index[old] = Some(new);
+            }
+        }
         self.apply_remesh(remeshed, None)?;
+        self.renumber_contacts(&new_index);
         self.counters.remeshes += 1;
         self.phase_times.add(Phase::Remesh, start);
         Ok(Some(report))
@@ -66,7 +73,8 @@ impl Simulation {
         self.initial_positions = unflat(pick(&flat(&self.initial_positions), 3));
         let mut mesh = r.mesh;
         mesh.topology_version = self.model.mesh.topology_version + 1;
-        // Dirichlet nodes follow their particles; loads take the facets of the new boundary sets.
+        // Dirichlet nodes follow their particles and take the new mesh's nodes of their set;
+        // loads take the facets of the new boundary sets.
         let mut new_index = vec![None; self.model.mesh.n_nodes()];
         for (new, old) in r.node_source.iter().enumerate() {
             if let Some(old) = old {
@@ -74,7 +82,7 @@ impl Simulation {
             }
         }
         for d in &mut self.model.dirichlet {
-            d.nodes = d.nodes.iter().filter_map(|&n| new_index[n]).collect();
+            d.nodes = dirichlet_nodes(&d.nodes, &new_index, mesh.named_nodes(&d.set));
         }
         for load in &mut self.model.neumann {
             let (Neumann::Traction { set, facets, .. } | Neumann::Pressure { set, facets, .. }) = load;
@@ -87,10 +95,11 @@ impl Simulation {
             }
         }
         // Stress points of the new connectivity inherit from the nearest old point of their
-        // source cell (`J`, deposition time, material state); points in new cells start fresh.
+        // source cell (deposition time, material state); their volume ratio `J` is projected
+        // (engine/projection.rs). Points in new cells start fresh.
         let points = StressPoints::new(&mesh, self.points.kind);
         let source = points.sources(&mesh.nodes, &self.points, &self.model.mesh.nodes, &r.cell_source);
-        self.jacobian = source.iter().map(|s| s.map_or(1.0, |k| self.jacobian[k])).collect();
+        let projected = self.project_volume(&mesh, &points, &source)?;
         self.deposition_time = source
             .iter()
             .enumerate()
@@ -101,6 +110,22 @@ impl Simulation {
             .collect();
         self.points = points;
         self.model.mesh = mesh;
-        self.rebuild_blocks(Some(&source))
+        self.rebuild_blocks(Some(&source))?;
+        self.apply_projected_volume(projected);
+        Ok(())
     }
+}
+
+/// The nodes of a Dirichlet condition on the new mesh: its old nodes that are still particles
+/// (`new_index` maps old to new nodes), together with the nodes of the new mesh's set of the
+/// same name, if there is one (nodes the remesher inserted on an edge of the set, see
+/// plugins/builtin/src/remesh/sets.rs). The old particles are kept even when the new set lost
+/// them (a facet set drops edges that left the boundary; element activation's facet sets hold
+/// only active facets): a prescribed particle stays prescribed. Sorted, without duplicates.
+fn dirichlet_nodes(old: &[usize], new_index: &[Option<usize>], set: Option<Vec<usize>>) -> Vec<usize> {
+    let mut nodes: Vec<usize> = old.iter().filter_map(|&n| new_index[n]).collect();
+    nodes.extend(set.unwrap_or_default());
+    nodes.sort_unstable();
+    nodes.dedup();
+    nodes
 }

@@ -104,6 +104,15 @@ pub trait MaterialLaw: Send + Sync + 'static {
     /// Mass density in the stress-free state, kg/m³.
     fn density(&self) -> f64;
 
+    /// Opt-in hook of the remesh projection (numerics §10): a remesh copied `state` from the
+    /// nearest old point and projected the point's volume ratio `J` separately, which changed it
+    /// by the factor `ratio = J_new / J_src`; the state's elastic volumetric part follows, its
+    /// isochoric part is kept. A law that stores the elastic left Cauchy–Green tensor scales it
+    /// as `b_e ← ratio^{2/3} b_e`, i.e. `J_e ← ratio·J_e` with `b̄_e = J_e^{-2/3} b_e` unchanged.
+    /// Called only with `ratio ≠ 1`, positive and finite. Default: the state is left unchanged
+    /// (a law whose state has no volumetric part).
+    fn rescale_volume(&self, _state: &mut Self::State, _ratio: f64) {}
+
     /// Per-point fields written to the output (default: none).
     fn state_fields(&self) -> &'static [StateField] {
         &[]
@@ -175,6 +184,10 @@ pub trait MaterialBlock: Send + Sync {
     /// Rebuilds the committed states after a change of connectivity: new point `i` takes the
     /// committed state of old point `source[i]`, or a fresh state when `source[i]` is `None`.
     fn remap(&mut self, source: &[Option<usize>]);
+    /// After [`MaterialBlock::remap`]: the volume ratio of point `i` changed by the factor
+    /// `ratios[i]` (see [`MaterialLaw::rescale_volume`]); the committed and trial states follow.
+    /// Default: nothing changes (a block whose states have no volumetric part).
+    fn rescale_volume(&mut self, _ratios: &[f64]) {}
     /// Output fields of the law.
     fn state_fields(&self) -> &'static [StateField];
     /// Writes the committed state of point `i` into `out` (see [`MaterialLaw::write_state`]).
@@ -278,6 +291,14 @@ impl<L: MaterialLaw> MaterialBlock for LawBlock<L> {
         self.committed =
             source.iter().map(|s| s.map_or_else(|| fresh.clone(), |i| self.committed[i].clone())).collect();
         self.trial = self.committed.clone();
+    }
+    fn rescale_volume(&mut self, ratios: &[f64]) {
+        for (state, &ratio) in self.committed.iter_mut().zip(ratios) {
+            if ratio != 1.0 {
+                self.law.rescale_volume(state, ratio);
+            }
+        }
+        self.trial.clone_from(&self.committed);
     }
     fn state_fields(&self) -> &'static [StateField] {
         self.law.state_fields()

@@ -308,8 +308,9 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     model.gravity_amplitude = gravity_amplitude;
     model.formulation = Formulation { gradient, pressure_stabilization: scene.formulation.pressure_stabilization };
     model.activation = activation;
-    model.process = super::process::build_process(&scene.obstacles, scene.nozzle.as_ref(), &model.mesh, dir, registry)
-        .map_err(err)?;
+    model.process =
+        super::process::build_process(&scene.obstacles, scene.nozzle.as_ref(), &mut model.mesh, dir, registry)
+            .map_err(err)?;
     for (i, b) in scene.boundary.iter().enumerate() {
         add_boundary(&mut model, b, &format!("boundary[{i}]")).map_err(err)?;
     }

@@ -72,13 +72,16 @@ fn load_script(file: &str, key: &str, dir: &Path, registry: &Registry) -> Result
     scripts.load(&dir.join(file))
 }
 
+/// Name of the node set that holds the current inlet row.
+pub const INLET_SET: &str = "inlet";
+
 /// The process of a scene: the obstacles, and with a `[nozzle]` its walls (two obstacles
-/// `nozzle_rear`, `nozzle_front`) and its inlet (new cells join the block of the inlet row's
-/// cells).
+/// `nozzle_rear`, `nozzle_front`) and its inlet: the nodes of `nozzle.inlet_set` become node set
+/// [`INLET_SET`] of `mesh`, and new cells join the block of the inlet row's cells.
 pub(crate) fn build_process(
     obstacles: &[ObstacleSpec],
     nozzle: Option<&NozzleSpec>,
-    mesh: &Mesh,
+    mesh: &mut Mesh,
     dir: &Path,
     registry: &Registry,
 ) -> Result<Process, String> {
@@ -172,6 +175,14 @@ pub(crate) fn build_process(
         .find(|&c| mesh.cell(c).iter().any(|n| row.contains(n)))
         .map(|c| mesh.cell_block[c])
         .ok_or(format!("`nozzle.inlet_set` = \"{}\": no cell touches the inlet row", spec.inlet_set))?;
-    process.inlet = Some(Inlet { motion, rate, width: d, inlet_height, spacing, set: spec.inlet_set.clone(), block });
+    if spec.inlet_set != INLET_SET && mesh.node_sets.contains_key(INLET_SET) {
+        return Err(format!(
+            "`nozzle.inlet_set` = \"{}\": the mesh already has a node set `{INLET_SET}`, which the inlet row takes; \
+             rename it or set `nozzle.inlet_set` = \"{INLET_SET}\"",
+            spec.inlet_set
+        ));
+    }
+    mesh.node_sets.insert(INLET_SET.to_string(), row);
+    process.inlet = Some(Inlet { motion, rate, width: d, inlet_height, spacing, set: INLET_SET.to_string(), block });
     Ok(process)
 }
