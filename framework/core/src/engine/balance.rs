@@ -1,7 +1,10 @@
 //! The domain measure (area in 2D, volume in 3D) balance of a run: what the inlet added, what
 //! the remeshes changed, and what is left as the material's own volume change
-//! (`current − initial − created`), reported in the run summary.
+//! (`current − initial − created`), reported in the run summary; and the material's
+//! stress-free measure `Σ_k V_k / J_k` (its mass over the reference density), which elastic
+//! compression does not change and which a conservative run keeps equal to `initial + created`.
 
+use super::simulation::Simulation;
 use serde::Serialize;
 
 /// Bookkeeping of the domain measure.
@@ -22,5 +25,16 @@ impl MeasureBalance {
     /// Net change of the material's measure at `current`: `current − initial − created`.
     pub fn net_change(&self, current: f64) -> f64 {
         current - self.initial - self.created
+    }
+}
+
+impl Simulation {
+    /// Stress-free measure of the material, `Σ_k V_k / J_k` over the stress points (`V_k` the
+    /// current measure of point `k`, `J_k` its volume ratio): the mass divided by the reference
+    /// density.
+    pub fn stress_free_measure(&self) -> f64 {
+        (0..self.points.len())
+            .map(|k| super::projection::point_measure(&self.model.mesh, &self.points, k) / self.jacobian[k])
+            .sum()
     }
 }

@@ -158,7 +158,7 @@ impl Simulation {
 }
 
 /// The current measure of stress point `k`: its share `V_e / points_per_cell` of each of its cells.
-fn point_measure(mesh: &Mesh, points: &StressPoints, k: usize) -> f64 {
+pub(super) fn point_measure(mesh: &Mesh, points: &StressPoints, k: usize) -> f64 {
     let share = points.points_per_cell() as f64;
     points.parts(k).iter().map(|part| mesh.cell_measure(part.cell, &mesh.nodes) / share).sum()
 }

@@ -46,7 +46,7 @@ impl History {
     /// (`unstable_modes` is -1 when the solver does not report its inertia); per rigid obstacle
     /// `<name>_force_x,<name>_force_y[,<name>_force_z],<name>_contacts` (the force it exerts on
     /// the material, N per unit depth in 2D, and its number of contact nodes); with an inlet
-    /// `area,extruded_area` (the domain measure and `∫ Q dt`).
+    /// `area,stress_free_area,extruded_area` (the domain measure, `Σ V/J` and `∫ Q dt`).
     pub fn create(path: &Path, probes: Vec<Probe>, layout: HistoryLayout, dim: usize) -> std::io::Result<Self> {
         let mut file = BufWriter::new(File::create(path)?);
         file.write_all(header_line(&probes, &layout, dim).as_bytes())?;
@@ -126,7 +126,8 @@ impl History {
         }
         if self.layout.inlet {
             let mesh = &sim.model.mesh;
-            write!(self.file, ",{:e},{:e}", mesh.total_measure(&mesh.nodes), sim.measure_balance.extruded)?;
+            let (area, extruded) = (mesh.total_measure(&mesh.nodes), sim.measure_balance.extruded);
+            write!(self.file, ",{area:e},{:e},{extruded:e}", sim.stress_free_measure())?;
         }
         writeln!(self.file)?;
         self.file.flush()
@@ -154,7 +155,7 @@ fn header_line(probes: &[Probe], layout: &HistoryLayout, dim: usize) -> String {
         line.push_str(&format!(",{name}_contacts"));
     }
     if layout.inlet {
-        line.push_str(",area,extruded_area");
+        line.push_str(",area,stress_free_area,extruded_area");
     }
     line.push('\n');
     line

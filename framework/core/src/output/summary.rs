@@ -70,6 +70,10 @@ pub struct MeasureSummary {
     pub net_change: f64,
     /// `net_change / (initial + created)`.
     pub relative_net_change: f64,
+    /// Stress-free measure of the material, `Σ V/J` (mass over reference density).
+    pub stress_free: f64,
+    /// Relative mass change, `(stress_free − initial − created) / (initial + created)`.
+    pub relative_mass_change: f64,
 }
 
 /// One rigid obstacle at the last accepted step.
@@ -116,6 +120,8 @@ pub fn summarize(
         remeshing: balance.remeshing,
         net_change: balance.net_change(current),
         relative_net_change: balance.net_change(current) / (balance.initial + balance.created),
+        stress_free: sim.stress_free_measure(),
+        relative_mass_change: balance.net_change(sim.stress_free_measure()) / (balance.initial + balance.created),
     };
     let obstacles = sim
         .model
