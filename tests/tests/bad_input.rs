@@ -101,6 +101,36 @@ const CASES: &[Case] = &[
         "materials.paste.parameters.shear_modulus",
         "= NaN is out of range",
     ),
+    // Process (effects contact and inlet): an obstacle with its corners swapped.
+    scene(
+        "scene_obstacle_inverted.toml",
+        "scene_obstacle_inverted.toml",
+        "`obstacles[0]`",
+        "must lie below upper corner",
+    ),
+    // A contact word that does not exist.
+    scene(
+        "scene_obstacle_contact_word.toml",
+        "scene_obstacle_contact_word.toml",
+        "`obstacles[0].contact`",
+        "allowed are frictionless, sticking",
+    ),
+    // A nozzle while the inlet effect is off.
+    scene(
+        "scene_nozzle_without_inlet.toml",
+        "scene_nozzle_without_inlet.toml",
+        "`[nozzle]`",
+        "is given but `effects.inlet` = false",
+    ),
+    // The inlet row is not where the nozzle's inlet is.
+    scene(
+        "scene_inlet_row_off_level.toml",
+        "scene_inlet_row_off_level.toml",
+        "`nozzle.inlet_set`",
+        "is not on the inlet line",
+    ),
+    // The rate script defines a path but no rate.
+    scene("scene_rate_script_without_rate.toml", "rate_without_rate.rhai", "`nozzle.rate`", "defines no inlet rate"),
     // Time step 0.
     scene("scene_zero_dt.toml", "scene_zero_dt.toml", "`time.dt` = 0", "must be in (0, time.end = 1]"),
     // Negative time step.

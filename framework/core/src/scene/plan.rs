@@ -51,13 +51,14 @@ pub fn plan(built: &BuiltScene) -> String {
     let on = |b: bool| if b { "on" } else { "off" };
     let _ = writeln!(
         s,
-        "effects: inertia {}, gravity {}, aging {}, viscoplasticity {}, remeshing {}, tying {}, inlet {}, activation {}",
+        "effects: inertia {}, gravity {}, aging {}, viscoplasticity {}, remeshing {}, tying {}, contact {}, inlet {}, activation {}",
         on(fx.inertia),
         on(fx.gravity),
         on(fx.aging),
         on(fx.viscoplasticity),
         on(fx.remeshing),
         on(fx.tying),
+        on(fx.contact),
         on(fx.inlet),
         on(fx.activation)
     );
@@ -75,16 +76,39 @@ pub fn plan(built: &BuiltScene) -> String {
             a.n_layers()
         ));
     }
+    let process = &built.model.process;
+    if let Some(inlet) = &process.inlet {
+        line(format!(
+            "inlet: create a row of {} × 2 cells (height {} m) when the inlet row has moved that far below the inlet level",
+            inlet.cells_across(),
+            inlet.spacing
+        ));
+    }
     if fx.remeshing {
         line(format!("remesh if due: {}", name("remesher")));
+    }
+    if !process.obstacles.is_empty() {
+        let names: Vec<String> = process
+            .obstacles
+            .iter()
+            .map(|o| {
+                let kind = match o.contact {
+                    crate::model::ContactKind::Frictionless => "frictionless",
+                    crate::model::ContactKind::Sticking => "sticking",
+                };
+                format!("{} ({kind}{})", o.name, if o.motion.is_some() { ", moving" } else { "" })
+            })
+            .collect();
+        line(format!("detect contact with {}: touching nodes held on the faces", names.join(", ")));
     }
     if fx.tying {
         line(format!("build tying constraint: {}", name("tying")));
     }
     line(format!(
-        "predict: {} (+ Dirichlet increments of {} conditions)",
+        "predict: {} (+ Dirichlet increments of {} conditions{})",
         name("integrator"),
-        built.model.dirichlet.len()
+        built.model.dirichlet.len(),
+        if fx.contact || fx.inlet { ", the contact set and the inlet row" } else { "" }
     ));
     line(format!(
         "Newton (rtol {:e}, cap {}): stress update → assemble (mixed u–p, {} gradients, {}{}{}) → solve: {}",
@@ -96,6 +120,12 @@ pub fn plan(built: &BuiltScene) -> String {
         if fx.inertia { ", lumped inertia" } else { "" },
         name("linear solver")
     ));
+    if fx.contact {
+        line(
+            "after convergence: nodes that went through an obstacle join the contact set and the step is solved again"
+                .into(),
+        );
+    }
     line(format!(
         "on failure: cut dt × {} and retry (at most {} cuts)",
         built.settings.cut_factor, built.settings.max_cuts

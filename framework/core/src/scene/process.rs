@@ -140,7 +140,9 @@ pub(crate) fn build_process(
     let rate: Arc<dyn InletRate> = match &spec.rate {
         Some(file) => {
             let program = load_script(file, "nozzle.rate", dir, registry)?;
-            program.rate.ok_or(format!("`nozzle.rate`: {file} defines no `fn rate(t)`"))?
+            program
+                .rate
+                .ok_or(format!("`nozzle.rate`: {file} defines no inlet rate (`fn rate(t)` or `let rate = ...`)"))?
         }
         None => {
             let k = spec.flow_factor;
