@@ -139,18 +139,24 @@ pub(crate) fn build_process(
     }
     let rate: Arc<dyn InletRate> = match &spec.rate {
         Some(file) => {
+            if spec.flow_factor.is_some() || spec.ramp_time.is_some() {
+                return Err(format!(
+                    "`nozzle.rate` = \"{file}\" defines the rate: leave out `nozzle.flow_factor` and `nozzle.ramp_time` (they build the rate k_Q v h without a script)"
+                ));
+            }
             let program = load_script(file, "nozzle.rate", dir, registry)?;
             program
                 .rate
                 .ok_or(format!("`nozzle.rate`: {file} defines no inlet rate (`fn rate(t)` or `let rate = ...`)"))?
         }
         None => {
-            let k = spec.flow_factor;
+            let k = spec.flow_factor.unwrap_or(1.0);
             if !(k.is_finite() && k > 0.0) {
                 return Err(format!("`nozzle.flow_factor` = {k}: must be a finite number > 0"));
             }
+            let q = crate::process::slot_flow_rate(k, speed, h);
             Arc::new(
-                RateSchedule::new(0.0, f64::INFINITY, spec.ramp_time, crate::process::slot_flow_rate(k, speed, h))
+                RateSchedule::new(0.0, f64::INFINITY, spec.ramp_time.unwrap_or(0.0), q)
                     .map_err(|e| format!("`nozzle.ramp_time`: {e}"))?,
             )
         }

@@ -215,20 +215,14 @@ pub struct NozzleSpec {
     #[serde(default = "frictionless")]
     pub walls: String,
     /// Flow-rate factor `k_Q` of `Q = k_Q v h` (per unit depth; default 1: the layer height is `h`).
-    #[serde(default = "one")]
-    pub flow_factor: f64,
+    pub flow_factor: Option<f64>,
     /// Time over which the rate ramps up from 0, s (default 0).
-    #[serde(default)]
-    pub ramp_time: f64,
+    pub ramp_time: Option<f64>,
     /// A `.rhai` script defining `fn rate(t)` (m²/s per unit depth), instead of `k_Q v h`.
     pub rate: Option<String>,
     /// Node set of the initial mesh holding the inlet row (default `top`).
     #[serde(default = "default_inlet_set")]
     pub inlet_set: String,
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 fn default_inlet_set() -> String {
