@@ -16,6 +16,8 @@ pub struct HistoryLayout {
     pub obstacles: Vec<String>,
     /// Whether the domain measure and the extruded measure are written (effect `inlet`).
     pub inlet: bool,
+    /// Whether the remesh report of the step is written (effect `remeshing`).
+    pub remeshing: bool,
 }
 
 impl HistoryLayout {
@@ -26,6 +28,7 @@ impl HistoryLayout {
             structure: sim.monitored_layers(),
             obstacles: process.obstacles.iter().map(|o| o.name.clone()).collect(),
             inlet: process.inlet.is_some(),
+            remeshing: sim.plugins.remesher.is_some(),
         }
     }
 }
@@ -45,7 +48,9 @@ impl History {
     /// monitor's `layers,unstable_modes,yielded_layer_0,…,yielded_layer_{n-1}`
     /// (`unstable_modes` is -1 when the solver does not report its inertia); per rigid obstacle
     /// `<name>_force_x,<name>_force_y[,<name>_force_z],<name>_contacts` (the force it exerts on
-    /// the material, N per unit depth in 2D, and its number of contact nodes); with an inlet
+    /// the material, N per unit depth in 2D, and its number of contact nodes); with a remesher
+    /// `remeshed,remesh_min_quality,remesh_mean_quality,remesh_area_change` (1 and the report
+    /// of the step's remesh, or 0 and empty fields); with an inlet
     /// `area,stress_free_area,extruded_area` (the domain measure, `Σ V/J` and `∫ Q dt`).
     pub fn create(path: &Path, probes: Vec<Probe>, layout: HistoryLayout, dim: usize) -> std::io::Result<Self> {
         let mut file = BufWriter::new(File::create(path)?);
@@ -124,6 +129,18 @@ impl History {
             }
             write!(self.file, ",{contacts}")?;
         }
+        if self.layout.remeshing {
+            match &report.remesh {
+                Some(r) => write!(
+                    self.file,
+                    ",1,{:e},{:e},{:e}",
+                    r.min_quality,
+                    r.mean_quality,
+                    r.measure_after - r.measure_before
+                )?,
+                None => write!(self.file, ",0,,,")?,
+            }
+        }
         if self.layout.inlet {
             let mesh = &sim.model.mesh;
             let (area, extruded) = (mesh.total_measure(&mesh.nodes), sim.measure_balance.extruded);
@@ -153,6 +170,9 @@ fn header_line(probes: &[Probe], layout: &HistoryLayout, dim: usize) -> String {
             line.push_str(&format!(",{name}_force_{axis}"));
         }
         line.push_str(&format!(",{name}_contacts"));
+    }
+    if layout.remeshing {
+        line.push_str(",remeshed,remesh_min_quality,remesh_mean_quality,remesh_area_change");
     }
     if layout.inlet {
         line.push_str(",area,stress_free_area,extruded_area");
