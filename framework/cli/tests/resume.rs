@@ -309,10 +309,10 @@ fn damaged_and_mismatched_checkpoints() {
     assert!(stderr(&o).contains("the checkpoint was written for scene"), "{}", stderr(&o));
     // Another format version.
     let mut future = std::fs::read(&newest).unwrap();
-    future[18] = 2;
+    future[18] = 3;
     std::fs::write(&newest, future).unwrap();
     let e = resume(&overrides, &b);
-    assert!(e.contains("ckpt_000022.bin: checkpoint format version 2; this strata reads version 1 only"), "{e}");
+    assert!(e.contains("ckpt_000022.bin: checkpoint format version 3; this strata reads version 2 only"), "{e}");
     // Every checkpoint damaged.
     for name in checkpoints(&b) {
         std::fs::write(b.join("checkpoints").join(&name), b"strata-checkpoint\n").unwrap();
