@@ -11,12 +11,7 @@ use std::path::Path;
 use std::time::Instant;
 use strata::engine::{Phase, Simulation, run};
 use strata::scene::{build, load_scene, scene_dir};
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
-}
+use strata_tests::median;
 
 fn main() {
     let repeats: usize = std::env::var("STRATA_BENCH_REPEATS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);

@@ -361,15 +361,7 @@ fn viscoplastic_column_is_hydrostatic_and_does_not_drift() {
 /// The elastic volume ratio of a fresh-concrete state, `J_e = √det b_e` (`b_e` from the output
 /// fields, row-major first).
 fn elastic_volume_ratios(sim: &Simulation) -> Vec<f64> {
-    let points = sim.stress_points();
-    (0..points.len())
-        .map(|k| {
-            let block = &sim.material_blocks()[points.block[k]];
-            let mut out = vec![0.0; block.state_fields().iter().map(|f| f.components).sum()];
-            block.write_state(sim.point_slot(k), &mut out);
-            nalgebra::Matrix3::from_row_slice(&out[..9]).determinant().sqrt()
-        })
-        .collect()
+    state_values(sim).iter().map(|out| nalgebra::Matrix3::from_row_slice(&out[..9]).determinant().sqrt()).collect()
 }
 
 /// The material state learns the projected volume ratio: for the non-aging, isochorically flowing
