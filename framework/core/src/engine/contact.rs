@@ -72,7 +72,8 @@ fn inside(x: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>, dim: usize, to
 
 impl Simulation {
     /// Detects the contact set for a step of nominal size `dt` (see the module). Nodes of no cell
-    /// and components with a model Dirichlet condition are skipped.
+    /// and the inlet row are skipped; a component that also has a model Dirichlet condition keeps
+    /// the model's value (it is written last in the predictor).
     pub(crate) fn detect_contacts(&mut self, dt: f64) -> Result<(), String> {
         let obstacles = &self.model.process.obstacles;
         if obstacles.is_empty() {
@@ -98,6 +99,8 @@ impl Simulation {
         let n_nodes = self.model.mesh.n_nodes();
         let mut taken = vec![[false; 3]; n_nodes];
         contacts.retain(|c| !std::mem::replace(&mut taken[c.node][c.axis], true));
+        let mut touching = vec![Vec::new(); n_nodes];
+        contacts.iter().for_each(|c| touching[c.node].push(c.obstacle));
         let inlet = self.inlet_row();
         let mut released = vec![false; n_nodes];
         self.released.iter().filter(|&&n| n < n_nodes).for_each(|&n| released[n] = true);
@@ -112,7 +115,7 @@ impl Simulation {
             // A node just released touches the face it left: it comes back only by going through.
             let reach = if released[node] { -touch } else { touch };
             for (o, (lo, hi)) in boxes.iter().enumerate() {
-                if contacts.iter().any(|c| c.node == node && c.obstacle == o) {
+                if touching[node].contains(&o) {
                     continue;
                 }
                 if inside(&predicted, lo, hi, dim, reach) || inside(x, lo, hi, dim, reach) {
