@@ -1,5 +1,7 @@
-//! One time step: remesh if due (`remesh.rs`) → tying constraint → geometry and pattern →
-//! predict → Newton → commit, or cut the step and retry from predict.
+//! One time step: activate (`activation.rs`) → extrude (`inlet.rs`) → remesh if due
+//! (`remesh.rs`) → detect contact (`contact.rs`) → tying constraint → geometry and pattern →
+//! predict → Newton → (re-solve while nodes went through an obstacle) → commit, or cut the step
+//! and retry from predict.
 
 use super::assemble::StepContext;
 use super::condensation::Condensation;
@@ -115,20 +117,26 @@ impl Simulation {
         let mut h = dt;
         let mut contact_passes = 1;
         loop {
-            let outcome = self.attempt(h);
-            if outcome.is_ok() && contact_passes < super::contact::MAX_CONTACT_PASSES {
+            let mut outcome = self.attempt(h);
+            if outcome.is_ok() {
                 let start = Instant::now();
                 let added = self
                     .add_penetrating_contacts(self.time + h)
                     .map_err(|e| setup_failure(self.time, "checking contact", e))?;
                 self.phase_times.add(Phase::Contact, start);
-                if added > 0 {
+                if added > 0 && contact_passes < super::contact::MAX_CONTACT_PASSES {
                     // Solve the step again with the nodes that went through an obstacle held on it.
                     contact_passes += 1;
                     self.counters.contact_passes += 1;
                     self.plugins.integrator.reject();
                     self.prepare_system().map_err(|e| setup_failure(self.time, "setting up the step", e))?;
                     continue;
+                }
+                if added > 0 {
+                    outcome = Err(NewtonFailure::Process(format!(
+                        "{added} nodes still went through an obstacle after {contact_passes} contact passes"
+                    )));
+                    self.prepare_system().map_err(|e| setup_failure(self.time, "setting up the step", e))?;
                 }
             }
             match outcome {
@@ -294,7 +302,7 @@ fn advice_for(failure: &NewtonFailure) -> String {
             "cells invert or the material fails even at small steps: the load may exceed what the structure carries (collapse), or the mesh is too coarse for the deformation".into()
         }
         NewtonFailure::Process(_) => {
-            "a process function (nozzle path, inlet rate, obstacle motion) failed: fix the script or the scene".into()
+            "a process function (nozzle path, inlet rate, obstacle motion) failed, or nodes kept going through an obstacle: fix the script or the scene, or take smaller steps (`time.dt`) so that contact is predicted".into()
         }
         NewtonFailure::LinearSolver(_) => {
             "the effective matrix is singular: check that the Dirichlet conditions remove every rigid-body motion (quasi-static runs need them)".into()
