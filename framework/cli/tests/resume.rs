@@ -262,6 +262,20 @@ fn killed_fresh_concrete_run_resumes_to_identical_results() {
     std::fs::remove_dir_all(root).unwrap();
 }
 
+/// The PFEM print of example 02 (remeshing every step, contact with the bed and the moving
+/// nozzle walls, inlet rows, scripted path and rate) resumes to identical results: the contact
+/// set, the released nodes, the measure balance and the remesher's history (its alpha shape on
+/// the first remesh only) are in the checkpoint.
+#[test]
+fn killed_pfem_print_resumes_to_identical_results() {
+    let root = temp_dir("pfem");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/02_single_layer_2d/scene.toml");
+    let overrides: Vec<String> =
+        ["time.end=2.0", "output.every=10", "output.checkpoint_every=5"].iter().map(|s| s.to_string()).collect();
+    kill_and_resume(&scene, &overrides, &root);
+    std::fs::remove_dir_all(root).unwrap();
+}
+
 /// A damaged newest checkpoint is skipped with a warning in favour of the one before, and the
 /// result is still identical; a checkpoint of another format version, another scene text or
 /// other overrides, a missing directory or no checkpoint at all are invalid input (status 2).

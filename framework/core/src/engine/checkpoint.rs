@@ -62,6 +62,8 @@ pub struct SimulationState {
     pub process: Vec<f64>,
     /// The contact set, 4 numbers per contact: node, obstacle, face axis, upper face (0/1).
     pub contacts: Vec<usize>,
+    /// Nodes released from contact at the last accepted step.
+    pub released: Vec<usize>,
 }
 
 /// The committed states of the stress points of one block.
@@ -132,6 +134,7 @@ impl Simulation {
                 vec![b.initial, b.extruded, b.created, b.remeshing]
             },
             contacts: self.contacts.iter().flat_map(|c| [c.node, c.obstacle, c.axis, c.upper as usize]).collect(),
+            released: self.released.clone(),
         })
     }
 
@@ -161,8 +164,12 @@ impl Simulation {
             integrator,
             process,
             contacts,
+            released,
         } = state;
         self.plugins.integrator.restore_state(&integrator)?;
+        if let Some(remesher) = self.plugins.remesher.as_mut() {
+            remesher.resume(counters.remeshes);
+        }
         for (d, nodes) in self.model.dirichlet.iter_mut().zip(dirichlet_nodes) {
             d.nodes = nodes;
         }
@@ -207,6 +214,7 @@ impl Simulation {
             .chunks_exact(4)
             .map(|c| super::contact::Contact { node: c[0], obstacle: c[1], axis: c[2], upper: c[3] == 1 })
             .collect();
+        self.released = released;
         self.geometry.clear();
         self.system = None;
         self.condensation = None;
@@ -257,6 +265,7 @@ impl Simulation {
         if state.process.len() != 4
             || !state.contacts.len().is_multiple_of(4)
             || state.contacts.chunks_exact(4).any(|c| c[0] >= n || c[1] >= obstacles || c[2] >= dim || c[3] > 1)
+            || state.released.iter().any(|&node| node >= n)
         {
             return Err(format!(
                 "the checkpoint's process state (inlet totals, contact set) does not fit its mesh and the scene's {obstacles} obstacles"

@@ -464,6 +464,7 @@ fn write_state(w: &mut Writer, s: &SimulationState) {
         integrator,
         process,
         contacts,
+        released,
     } = s;
     write_mesh(w, mesh);
     w.f64(*time);
@@ -502,6 +503,7 @@ fn write_state(w: &mut Writer, s: &SimulationState) {
     w.f64s(integrator);
     w.f64s(process);
     w.usizes(contacts);
+    w.usizes(released);
 }
 
 fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
@@ -545,6 +547,7 @@ fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
     let integrator = r.f64s()?;
     let process = r.f64s()?;
     let contacts = r.usizes()?;
+    let released = r.usizes()?;
     Ok(SimulationState {
         mesh,
         time,
@@ -564,6 +567,7 @@ fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
         integrator,
         process,
         contacts,
+        released,
     })
 }
 
@@ -701,6 +705,7 @@ mod tests {
             integrator: vec![odd(4)],
             process: vec![1.0, odd(5), odd(6), odd(7)],
             contacts: vec![0, 0, 1, 1, 3, 0, 0, 0],
+            released: vec![2, 5],
             mesh,
         };
         Checkpoint {

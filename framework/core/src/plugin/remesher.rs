@@ -45,4 +45,8 @@ pub trait Remesher: Send + Sync {
     fn is_due(&self, step: usize, min_quality: f64) -> bool;
     /// Rebuilds the mesh from the current particle positions (`mesh.nodes`).
     fn remesh(&mut self, mesh: &Mesh) -> Result<Remeshed, String>;
+    /// A run resumed from a checkpoint taken after `remeshes` remeshes: a remesher whose
+    /// behaviour depends on its history (e.g. the alpha shape on the first remesh only) sets it
+    /// here. The default does nothing.
+    fn resume(&mut self, _remeshes: usize) {}
 }

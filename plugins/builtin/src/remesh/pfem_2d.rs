@@ -168,4 +168,9 @@ impl Remesher for Pfem2d {
         self.last = Some(counts);
         Ok(remeshed)
     }
+
+    /// Remembers the remeshes before the checkpoint (the alpha shape of `first` is not redone).
+    fn resume(&mut self, remeshes: usize) {
+        self.remeshes = remeshes;
+    }
 }
