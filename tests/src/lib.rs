@@ -204,6 +204,14 @@ pub fn displacement_l2_error(sim: &Simulation, exact: impl Fn(&Vector3<f64>) -> 
     sum.sqrt()
 }
 
+/// Median of `v` (the mean of the two middle values for an even count); benches report medians
+/// because single timings on a shared machine are noisy.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,12 +226,4 @@ mod tests {
         let tet = integrate_simplex(3, &v, |_, x| x.x * x.y * x.z);
         assert!((tet - 1.0 / 720.0).abs() < 1e-15);
     }
-}
-
-/// Median of `v` (the mean of the two middle values for an even count); benches report medians
-/// because single timings on a shared machine are noisy.
-pub fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
 }

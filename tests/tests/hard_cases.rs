@@ -323,13 +323,14 @@ fn softer_column(dt: f64, extra: &str) -> String {
 }
 
 /// A softer column (G = 300 Pa: 63 % compression at the base) loaded with steps 100× the gentle
-/// ones (the whole weight within the first step): the step control cuts (5 cuts measured),
-/// recovers (the step grows back), and finishes at the state of the gentle run (1e-6 of the height:
-/// both converged to 1e-8 on the same path-independent elastic problem).
+/// ones (the whole weight within the first step), with full Newton steps (`line_search = false`;
+/// the default line search carries this step without a cut): the step control cuts (5 cuts
+/// measured), recovers (the step grows back), and finishes at the state of the gentle run (1e-6
+/// of the height: both converged to 1e-8 on the same path-independent elastic problem).
 #[test]
 fn hundredfold_step_is_cut_and_recovers() {
     let gentle = run_scene(&softer_column(0.001, "[solver]\nmax_cuts = 12")).unwrap();
-    let rough = run_scene(&softer_column(0.1, "[solver]\nmax_cuts = 12")).unwrap();
+    let rough = run_scene(&softer_column(0.1, "[solver]\nmax_cuts = 12\nline_search = false")).unwrap();
     println!(
         "cuts {}, max iterations {}, steps {}",
         rough.counters.cuts, rough.counters.max_newton_iterations, rough.counters.steps
@@ -387,13 +388,16 @@ dt = 100.0
 }
 
 /// Adaptive stepping (`[time.adaptive]`): the soft column of the 100× test started with a large
-/// step grows the step after easy steps and cuts it after failures, never below `min_dt`, every cut
-/// recorded with its reason; it ends exactly at `time.end` in the state of the gentle run (1e-6 of
-/// the height) with fewer steps than fixed stepping at the smallest step it needed.
+/// step (full Newton steps, as there) grows the step after easy steps and cuts it after failures,
+/// never below `min_dt`, every cut recorded with its reason; it ends exactly at `time.end` in the
+/// state of the gentle run (1e-6 of the height) with fewer steps than fixed stepping at the
+/// smallest step it needed.
 #[test]
 fn adaptive_stepping_grows_and_cuts_within_its_bounds() {
     let gentle = run_scene(&softer_column(0.001, "")).unwrap();
-    let adaptive = run_scene(&softer_column(0.1, "[time.adaptive]\nmin_dt = 1e-5\nmax_dt = 0.5")).unwrap();
+    let adaptive =
+        run_scene(&softer_column(0.1, "[solver]\nline_search = false\n[time.adaptive]\nmin_dt = 1e-5\nmax_dt = 0.5"))
+            .unwrap();
     assert_finite(&adaptive, "adaptive");
     assert!((adaptive.time - 1.0).abs() < 1e-12, "ends at {}", adaptive.time);
     assert!(adaptive.counters.cuts > 0, "no cut: the case does not exercise the cut branch");
@@ -404,7 +408,8 @@ fn adaptive_stepping_grows_and_cuts_within_its_bounds() {
         assert!((a - b).norm() < 1e-6 * 0.1, "{a} vs {b}");
     }
     // A bound that cannot be met fails cleanly with the diagnosis instead of cutting forever.
-    let e =
-        run_scene(&softer_column(0.1, "[time.adaptive]\nmin_dt = 0.05")).err().expect("min_dt too large to recover");
+    let e = run_scene(&softer_column(0.1, "[solver]\nline_search = false\n[time.adaptive]\nmin_dt = 0.05"))
+        .err()
+        .expect("min_dt too large to recover");
     assert!(e.contains("failed after"), "{e}");
 }

@@ -26,7 +26,7 @@ pub use checkpoint::{BlockState, LoadState, SimulationState};
 pub use failure::{FailureEvent, FailureKind, StructureState};
 pub use newton::{IterationNorms, NewtonFailure, NewtonReport};
 pub use run::{CheckpointPolicy, Observer, RunControl, RunError, RunOptions, run, run_with};
-pub use settings::{AdaptiveStepping, NewtonSettings};
+pub use settings::{AdaptiveStepping, LineSearch, NewtonSettings};
 pub use simulation::{InterfaceTraction, Plugins, Simulation};
 pub use stats::{Phase, PhaseTimes, RunCounters};
 pub use step::{CutRecord, StepFailure, StepReport};

@@ -17,6 +17,11 @@ pub struct IterationNorms {
     pub correction_u: f64,
     /// Norm of the pressure correction.
     pub correction_p: f64,
+    /// Step length `α` that led to this iterate: the previous iterate plus `α ×` its correction
+    /// (1 for a full Newton step and for the first iterate).
+    pub step_length: f64,
+    /// Trial steps of the line search rejected before this iterate was accepted.
+    pub backtracks: usize,
 }
 
 /// Why an attempt failed.
@@ -40,7 +45,8 @@ pub enum NewtonFailure {
     },
     /// The linear solver failed.
     LinearSolver(String),
-    /// A process function (nozzle path, inlet rate, obstacle motion) failed.
+    /// A process function (nozzle path, inlet rate, obstacle motion) failed, or nodes still went
+    /// through an obstacle after the last contact pass.
     Process(String),
 }
 
@@ -77,6 +83,33 @@ impl NewtonReport {
     }
 }
 
+/// A Newton correction under line search: the iterate it starts from, the full correction
+/// `δ = x_full - x_base` (at every dof, tied ones included), the merit `φ(0)` at the base, and the
+/// step length and rejected trials so far.
+struct SearchedStep {
+    base: Vec<f64>,
+    direction: Vec<f64>,
+    merit: f64,
+    alpha: f64,
+    backtracks: usize,
+}
+
+/// Merit of the line search, `φ = (|R_u| / F)² + (|R_p| / V)²` with the model's force and volume
+/// scales. With a consistent tangent the Newton correction is a descent direction of any such
+/// weighted square norm: `φ'(0) = -2 φ(0)`.
+fn merit(ru: f64, rp: f64, scales: &super::simulation::Scales) -> f64 {
+    (ru / scales.force).powi(2) + (rp / scales.volume).powi(2)
+}
+
+/// Next trial step length after the trial `α` was rejected with merit `φ(α)`: the minimiser of
+/// the quadratic through `φ(0)`, `φ'(0) = -2 φ(0)` and `φ(α)`,
+/// `α* = φ(0) α² / (φ(α) - φ(0) + 2 φ(0) α)`, safeguarded to `[0.1 α, 0.5 α]`.
+fn backtrack(alpha: f64, merit_0: f64, merit_alpha: f64) -> f64 {
+    let curvature = merit_alpha - merit_0 + 2.0 * merit_0 * alpha;
+    let minimiser = if curvature > 0.0 && curvature.is_finite() { merit_0 * alpha * alpha / curvature } else { 0.0 };
+    minimiser.clamp(0.1 * alpha, 0.5 * alpha)
+}
+
 fn norms(residual: &[f64], system: &super::system::LinearSystem) -> (f64, f64) {
     let (mut u, mut p) = (0.0, 0.0);
     for (d, eq) in system.dofs.equation.iter().enumerate() {
@@ -94,6 +127,14 @@ impl Simulation {
     /// residual is below `rtol ×` the first residual (or the absolute floor) and the last
     /// correction is below `rtol ×` the size of the step's solution (or the floor). The residual is
     /// always evaluated at the accepted iterate, so the stored stresses belong to it.
+    ///
+    /// With [`NewtonSettings::line_search`](super::settings::NewtonSettings::line_search), a
+    /// correction `δ` from `x` is accepted at step length `α` when the merit of [`merit`] satisfies
+    /// the Armijo condition `φ(x + α δ) ≤ (1 - 2 c α) φ(x)`; otherwise `α` is reduced by
+    /// [`backtrack`] and `x + α δ` evaluated again (one stress update and assembly per trial, no
+    /// solve), at most `max_backtracks` times; the last trial is then accepted. The correction that
+    /// also applies pending Dirichlet increments is always taken in full (its residual is the
+    /// linearised one, which the merit cannot compare).
     pub(crate) fn newton(&mut self, ctx: StepContext) -> Result<NewtonReport, NewtonFailure> {
         let s = self.settings;
         let floor = |scale: f64| s.absolute_tolerance * scale;
@@ -104,11 +145,38 @@ impl Simulation {
         let mut last_correction = (f64::INFINITY, f64::INFINITY);
         let pending = std::mem::take(&mut self.pending_dirichlet);
         let mut has_pending = pending.iter().any(|d| *d != 0.0);
-        for _ in 0..=s.max_iterations {
-            self.update_stresses(ctx, true).map_err(NewtonFailure::Evaluation)?;
-            self.assemble(ctx, &mut residual, true, has_pending.then_some(pending.as_slice()));
+        let mut searched: Option<SearchedStep> = None;
+        loop {
+            let evaluation = self.update_stresses(ctx, true);
+            let (ru, rp) = if evaluation.is_ok() {
+                self.assemble(ctx, &mut residual, true, has_pending.then_some(pending.as_slice()));
+                norms(&residual, self.system.as_ref().expect("system built"))
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            };
+            let (mut step_length, mut backtracks) = (1.0, 0);
+            if let (Some(step), Some(ls)) = (searched.as_mut(), s.line_search) {
+                let phi = merit(ru, rp, &self.scales);
+                let sufficient = phi <= (1.0 - 2.0 * ls.sufficient_decrease * step.alpha) * step.merit;
+                if !sufficient && step.backtracks < ls.max_backtracks {
+                    // A failed evaluation (inverted cell, material failure) or a residual that is
+                    // not finite counts as infinite merit: the shorter step may be regular.
+                    let merit_alpha = if phi.is_finite() { phi } else { f64::INFINITY };
+                    step.alpha = backtrack(step.alpha, step.merit, merit_alpha);
+                    step.backtracks += 1;
+                    for ((x, b), d) in self.unknowns.iter_mut().zip(&step.base).zip(&step.direction) {
+                        *x = b + step.alpha * d;
+                    }
+                    if let Some(cond) = &self.condensation {
+                        cond.expand_unknowns(&mut self.unknowns);
+                    }
+                    continue;
+                }
+                (step_length, backtracks) = (step.alpha, step.backtracks);
+            }
+            searched = None;
+            evaluation.map_err(NewtonFailure::Evaluation)?;
             let system = self.system.as_ref().expect("system built");
-            let (ru, rp) = norms(&residual, system);
             if !ru.is_finite() || !rp.is_finite() {
                 return Err(NewtonFailure::NotFinite);
             }
@@ -120,7 +188,14 @@ impl Simulation {
             let ok_cor_p = last_correction.1 <= (s.relative_tolerance * size_p).max(floor(self.scales.pressure));
             let predictor_exact =
                 iterations.is_empty() && ru <= floor(self.scales.force) && rp <= floor(self.scales.volume);
-            iterations.push(IterationNorms { residual_u: ru, residual_p: rp, correction_u: 0.0, correction_p: 0.0 });
+            iterations.push(IterationNorms {
+                residual_u: ru,
+                residual_p: rp,
+                correction_u: 0.0,
+                correction_p: 0.0,
+                step_length,
+                backtracks,
+            });
             if (ok_res_u && ok_res_p && ok_cor_u && ok_cor_p) || predictor_exact {
                 self.support_forces = residual;
                 return Ok(NewtonReport { iterations });
@@ -133,6 +208,7 @@ impl Simulation {
             if iterations.len() > s.max_iterations {
                 break;
             }
+            let base = (s.line_search.is_some() && !has_pending).then(|| self.unknowns.clone());
             let correction = self.solve_correction(&residual)?;
             if has_pending {
                 for (u, d) in self.unknowns.iter_mut().zip(&pending) {
@@ -142,6 +218,11 @@ impl Simulation {
             }
             if let Some(cond) = &self.condensation {
                 cond.expand_unknowns(&mut self.unknowns);
+            }
+            if let Some(base) = base {
+                let direction = self.unknowns.iter().zip(&base).map(|(x, b)| x - b).collect();
+                let merit = merit(ru, rp, &self.scales);
+                searched = Some(SearchedStep { base, direction, merit, alpha: 1.0, backtracks: 0 });
             }
             last_correction = correction;
             let last = iterations.last_mut().expect("pushed above");
@@ -189,5 +270,26 @@ impl Simulation {
             }
         }
         Ok((du.sqrt(), dp.sqrt()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::backtrack;
+
+    /// On the quadratic merit `φ(α) = φ0 (1 - 2α + α²/α*)` (slope `-2 φ0` at 0, minimum at `α*`)
+    /// the interpolation returns `α*` exactly when it lies in `[0.1, 0.5]` of the rejected trial
+    /// and the nearer bound otherwise (also for an infinite merit, e.g. a failed evaluation).
+    #[test]
+    fn backtracking_interpolates_the_quadratic_merit() {
+        let phi0 = 3.0;
+        let merit = |alpha: f64, minimum: f64| phi0 * (1.0 - 2.0 * alpha + alpha * alpha / minimum);
+        // Round-off of a few operations on numbers of order 1.
+        let tol = 1e-14;
+        assert!((backtrack(1.0, phi0, merit(1.0, 0.3)) - 0.3).abs() < tol);
+        assert!((backtrack(0.5, phi0, merit(0.5, 0.1)) - 0.1).abs() < tol);
+        assert!((backtrack(1.0, phi0, merit(1.0, 0.01)) - 0.1).abs() < tol);
+        assert!((backtrack(1.0, phi0, merit(1.0, 0.8)) - 0.5).abs() < tol);
+        assert_eq!(backtrack(1.0, phi0, f64::INFINITY), 0.1);
     }
 }

@@ -18,6 +18,33 @@ pub struct NewtonSettings {
     pub max_cuts: usize,
     /// Adaptive time stepping (`None`: the nominal step, halved on failure and doubled back).
     pub adaptive: Option<AdaptiveStepping>,
+    /// Backtracking line search on the Newton corrections (`None`: full Newton steps).
+    pub line_search: Option<LineSearch>,
+}
+
+/// Backtracking (Armijo) line search on the Newton correction `δ` from the iterate `x`: accept
+/// `x + α δ` when `φ(x + α δ) ≤ (1 - 2 c α) φ(x)`, with `φ` the square residual norm
+/// `(|R_u| / F)² + (|R_p| / V)²` in the model's force and volume scales (`φ'(0) = -2 φ(0)` along
+/// the Newton direction); otherwise reduce `α` by the safeguarded quadratic interpolation
+/// (into `[0.1 α, 0.5 α]`) and evaluate again. Each trial is one stress update and assembly.
+///
+/// It globalises Newton where full steps cycle: e.g. a Bingham material flowing everywhere near
+/// its yield stress, whose flow direction `N = dev τ / |dev τ|` turns within a strain increment
+/// of order `√3 τ0 / 2G`, far less than a Newton correction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineSearch {
+    /// Largest number of step-length reductions per correction; the last trial is accepted.
+    pub max_backtracks: usize,
+    /// Sufficient-decrease parameter `c` of the Armijo condition (0 < c < 1/2).
+    pub sufficient_decrease: f64,
+}
+
+impl Default for LineSearch {
+    /// `c = 1e-4` (the usual choice: nearly any decrease counts) and at most 4 reductions
+    /// (`α ≥ 1e-4` after the worst case of four factors 0.1).
+    fn default() -> Self {
+        Self { max_backtracks: 4, sufficient_decrease: 1e-4 }
+    }
 }
 
 /// Adaptive time stepping: grow the step after easy convergence, cut after a failure, within
@@ -63,6 +90,7 @@ impl Default for NewtonSettings {
             cut_factor: 0.5,
             max_cuts: 6,
             adaptive: None,
+            line_search: Some(LineSearch::default()),
         }
     }
 }

@@ -265,6 +265,9 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
         max_cuts: if adaptive.is_some() { s.max_cuts.max(60) } else { s.max_cuts },
         cut_factor: s.cut_factor,
         adaptive,
+        line_search: s
+            .line_search
+            .then(|| crate::engine::LineSearch { max_backtracks: s.max_backtracks, ..Default::default() }),
         ..NewtonSettings::default()
     };
 

@@ -409,6 +409,12 @@ pub struct SolverSpec {
     /// Step factor of a cut.
     #[serde(default = "default_cut_factor")]
     pub cut_factor: f64,
+    /// Backtracking line search on the Newton corrections (false: full Newton steps).
+    #[serde(default = "default_true")]
+    pub line_search: bool,
+    /// Largest number of step-length reductions per Newton correction.
+    #[serde(default = "default_max_backtracks")]
+    pub max_backtracks: usize,
 }
 
 fn default_linear() -> String {
@@ -429,6 +435,9 @@ fn default_max_cuts() -> usize {
 fn default_cut_factor() -> f64 {
     0.5
 }
+fn default_max_backtracks() -> usize {
+    crate::engine::LineSearch::default().max_backtracks
+}
 
 impl Default for SolverSpec {
     fn default() -> Self {
@@ -439,6 +448,8 @@ impl Default for SolverSpec {
             max_iterations: default_max_iterations(),
             max_cuts: default_max_cuts(),
             cut_factor: default_cut_factor(),
+            line_search: true,
+            max_backtracks: default_max_backtracks(),
         }
     }
 }
