@@ -31,7 +31,8 @@ fn corner(v: &[f64], dim: usize, key: &str) -> Result<Vector3<f64>, String> {
     Ok(x)
 }
 
-/// The nozzle's motion and the process script's program (if the path is a script).
+/// The nozzle's motion and its printing speed `v` (`nozzle.speed`, or for a scripted path
+/// without it the path's speed at `t = 0`, which may be 0).
 fn nozzle_motion(spec: &NozzleSpec, dir: &Path, registry: &Registry) -> Result<(Arc<dyn NozzleMotion>, f64), String> {
     let origin = Vector3::new(spec.origin[0], spec.origin[1], 0.0);
     if origin.iter().any(|x| !x.is_finite()) {
@@ -153,6 +154,12 @@ pub(crate) fn build_process(
             let k = spec.flow_factor.unwrap_or(1.0);
             if !(k.is_finite() && k > 0.0) {
                 return Err(format!("`nozzle.flow_factor` = {k}: must be a finite number > 0"));
+            }
+            if speed <= 0.0 {
+                return Err(format!(
+                    "`nozzle.path` = \"{}\" does not move at t = 0, so Q = k_Q v h has no speed v: give `nozzle.speed` or a `nozzle.rate` script",
+                    spec.path
+                ));
             }
             let q = crate::process::slot_flow_rate(k, speed, h);
             Arc::new(
