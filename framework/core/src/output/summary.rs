@@ -29,7 +29,8 @@ pub struct RunSummary {
     /// Wall time per phase of the step, s.
     pub phase_seconds: BTreeMap<String, f64>,
     /// Wall time of the phases that exist only for an effect, s: `remeshing` (remesh), `tying`
-    /// (building the constraint), `gravity_and_inertia` (the loads phase, surface loads included).
+    /// (building the constraint), `activation`, `inlet` (creating rows), `contact` (detection and
+    /// the penetration check), `gravity_and_inertia` (the loads phase, surface loads included).
     /// Aging and viscoplasticity run inside the stress update and cost what the law spends there
     /// (docs/effects.md measures them by switching them off).
     pub effect_seconds: BTreeMap<String, f64>,
