@@ -113,11 +113,6 @@ pub struct Inlet {
 }
 
 impl Inlet {
-    /// Number of cells across the slot: `max(1, round(d / spacing))`.
-    pub fn cells_across(&self) -> usize {
-        ((self.width / self.spacing).round() as usize).max(1)
-    }
-
     /// Checks the lengths.
     pub fn validate(&self) -> Result<(), String> {
         for (name, v) in [("width", self.width), ("inlet_height", self.inlet_height), ("spacing", self.spacing)] {

@@ -78,9 +78,9 @@ pub fn plan(built: &BuiltScene) -> String {
     }
     let process = &built.model.process;
     if let Some(inlet) = &process.inlet {
+        let across = mesh.node_sets.get(&inlet.set).map_or(0, |row| row.len().saturating_sub(1));
         line(format!(
-            "inlet: create a row of {} × 2 cells (height {} m) when the inlet row has moved that far below the inlet level",
-            inlet.cells_across(),
+            "inlet: create a row of {across} × 2 cells (height {} m) when the inlet row has moved that far below the inlet level",
             inlet.spacing
         ));
     }
