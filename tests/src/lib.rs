@@ -204,6 +204,41 @@ pub fn displacement_l2_error(sim: &Simulation, exact: impl Fn(&Vector3<f64>) -> 
     sum.sqrt()
 }
 
+/// Bulk modulus of [`bingham_fluid`], Pa.
+pub const FLUID_BULK_MODULUS: f64 = 1.0e7;
+/// Shear modulus of [`bingham_fluid`], Pa (nearly incompressible: `K/G = 100`).
+pub const FLUID_SHEAR_MODULUS: f64 = 1.0e5;
+/// Density of [`bingham_fluid`], kg/m³.
+pub const FLUID_DENSITY: f64 = 2070.0;
+
+/// The fresh-concrete law as a Bingham fluid (no aging) with [`FLUID_BULK_MODULUS`],
+/// [`FLUID_SHEAR_MODULUS`], [`FLUID_DENSITY`], yield stress `tau0` (Pa) and viscosity `eta` (Pa s).
+pub fn bingham_fluid(tau0: f64, eta: f64) -> Arc<NamedLaw<strata_builtin::fresh_concrete::FreshConcrete>> {
+    let law = strata_builtin::fresh_concrete::FreshConcrete {
+        bulk_modulus: FLUID_BULK_MODULUS,
+        shear_modulus: FLUID_SHEAR_MODULUS,
+        density: FLUID_DENSITY,
+        yield_stress: tau0,
+        viscosity: eta,
+        ..strata_builtin::fresh_concrete::FreshConcrete::with_default_parameters()
+    };
+    Arc::new(NamedLaw { name: "fresh_concrete".into(), law: Arc::new(law) })
+}
+
+/// A plane-strain column `width × height` of `material` meshed at `spacing`, on a fixed bed
+/// between roller walls (x fixed on the sides), under gravity `g = 9.81` along −y.
+pub fn walled_column(material: Arc<dyn MaterialModel>, width: f64, height: f64, spacing: f64) -> Model {
+    let divisions = [(width / spacing).round() as usize, (height / spacing).round() as usize];
+    let mut model = Model::new(strata::mesh::rectangle_mesh([0.0, 0.0], [width, height], divisions), material);
+    model.gravity = Some(Vector3::new(0.0, -9.81, 0.0));
+    for (set, c) in [("left", 0), ("right", 0), ("bottom", 0), ("bottom", 1)] {
+        let fixed =
+            strata::model::Prescribed::Displacement { value: 0.0, amplitude: strata::model::Amplitude::constant() };
+        model.prescribe(set, c, fixed).expect("the rectangle has the sets left, right and bottom");
+    }
+    model
+}
+
 /// Median of `v` (the mean of the two middle values for an even count); benches report medians
 /// because single timings on a shared machine are noisy.
 pub fn median(mut v: Vec<f64>) -> f64 {

@@ -12,22 +12,16 @@
 //! line search every step converges without a cut, and the pressure is the hydrostatic closed
 //! form of the column at rest (tests/tests/pfem_remeshing.rs, test 3).
 
-use nalgebra::Vector3;
-use std::sync::Arc;
 use strata::engine::{NewtonSettings, Plugins, Simulation, StepReport};
-use strata::mesh::rectangle_mesh;
-use strata::model::{Amplitude, Model, Prescribed};
-use strata::plugin::{NamedLaw, Remesher};
-use strata_builtin::fresh_concrete::FreshConcrete;
+use strata::plugin::Remesher;
 use strata_builtin::quasi_static::QuasiStatic;
 use strata_builtin::remesh::pfem_2d::Pfem2d;
 use strata_builtin::remesh::settings::Pfem2dSettings;
 
-const RHO: f64 = 2070.0;
+const RHO: f64 = strata_tests::FLUID_DENSITY;
 const G_ACC: f64 = 9.81;
 /// Nearly incompressible: `K/G = 100`.
-const BULK: f64 = 1.0e7;
-const SHEAR: f64 = 1.0e5;
+const BULK: f64 = strata_tests::FLUID_BULK_MODULUS;
 const VISCOSITY: f64 = 10.0;
 const WIDTH: f64 = 0.2;
 const HEIGHT: f64 = 0.4;
@@ -39,26 +33,7 @@ const STEPS: usize = 8;
 
 /// The Bingham column of yield stress `tau0` with the given Newton settings.
 fn column(tau0: f64, settings: NewtonSettings) -> Simulation {
-    let law = FreshConcrete {
-        bulk_modulus: BULK,
-        shear_modulus: SHEAR,
-        density: RHO,
-        yield_stress: tau0,
-        viscosity: VISCOSITY,
-        ..FreshConcrete::with_default_parameters()
-    };
-    let mesh = rectangle_mesh(
-        [0.0, 0.0],
-        [WIDTH, HEIGHT],
-        [(WIDTH / SPACING).round() as usize, (HEIGHT / SPACING).round() as usize],
-    );
-    let mut model = Model::new(mesh, Arc::new(NamedLaw { name: "fresh_concrete".into(), law: Arc::new(law) }));
-    model.gravity = Some(Vector3::new(0.0, -G_ACC, 0.0));
-    for (set, c) in [("left", 0), ("right", 0), ("bottom", 0), ("bottom", 1)] {
-        model
-            .prescribe(set, c, Prescribed::Displacement { value: 0.0, amplitude: Amplitude::constant() })
-            .expect("the rectangle has the sets left, right and bottom");
-    }
+    let model = strata_tests::walled_column(strata_tests::bingham_fluid(tau0, VISCOSITY), WIDTH, HEIGHT, SPACING);
     let remesher = Pfem2d::new(Pfem2dSettings { every: 1, ..Pfem2dSettings::new(SPACING) }).expect("valid settings");
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),

@@ -38,25 +38,17 @@ use strata_builtin::quasi_static::QuasiStatic;
 use strata_builtin::remesh::pfem_2d::Pfem2d;
 use strata_builtin::remesh::settings::Pfem2dSettings;
 
-const RHO: f64 = 2070.0;
+const RHO: f64 = strata_tests::FLUID_DENSITY;
 const G_ACC: f64 = 9.81;
 /// Nearly incompressible: `K/G = 100`.
-const BULK: f64 = 1.0e7;
-const SHEAR: f64 = 1.0e5;
+const BULK: f64 = strata_tests::FLUID_BULK_MODULUS;
+const SHEAR: f64 = strata_tests::FLUID_SHEAR_MODULUS;
 /// Node spacing of the meshes and target spacing of the remesher, m.
 const SPACING: f64 = 0.02;
 
 /// The fresh-concrete law as a Bingham fluid (no aging) with yield stress `tau0` and viscosity `eta`.
 fn bingham(tau0: f64, eta: f64) -> Arc<NamedLaw<FreshConcrete>> {
-    let law = FreshConcrete {
-        bulk_modulus: BULK,
-        shear_modulus: SHEAR,
-        density: RHO,
-        yield_stress: tau0,
-        viscosity: eta,
-        ..FreshConcrete::with_default_parameters()
-    };
-    Arc::new(NamedLaw { name: "fresh_concrete".into(), law: Arc::new(law) })
+    strata_tests::bingham_fluid(tau0, eta)
 }
 
 /// Fixes component `c` of the nodes of set `set`.
@@ -117,17 +109,7 @@ fn column(remesh: bool, steps: usize) -> (Simulation, Vec<StepReport>) {
 
 /// The column of yield stress `tau0` (viscosity [`COLUMN_ETA`]) run over `steps` steps.
 fn column_of(tau0: f64, remesh: bool, steps: usize) -> (Simulation, Vec<StepReport>) {
-    let mesh = rectangle_mesh(
-        [0.0, 0.0],
-        [COLUMN_WIDTH, COLUMN_HEIGHT],
-        [(COLUMN_WIDTH / SPACING).round() as usize, (COLUMN_HEIGHT / SPACING).round() as usize],
-    );
-    let mut model = Model::new(mesh, bingham(tau0, COLUMN_ETA));
-    model.gravity = Some(Vector3::new(0.0, -G_ACC, 0.0));
-    fix(&mut model, "left", 0);
-    fix(&mut model, "right", 0);
-    fix(&mut model, "bottom", 0);
-    fix(&mut model, "bottom", 1);
+    let model = strata_tests::walled_column(bingham(tau0, COLUMN_ETA), COLUMN_WIDTH, COLUMN_HEIGHT, SPACING);
     let mut sim = simulation(model, remesh);
     let reports = (0..steps).map(|_| sim.advance(COLUMN_DT).expect("column step converges")).collect();
     (sim, reports)
