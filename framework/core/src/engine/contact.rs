@@ -195,21 +195,32 @@ impl Simulation {
         out
     }
 
-    /// Increment of dof `dof` (of contact `c`) over the attempt from `t_n` to `t`: the normal
+    /// `(dof, increment)` of every contact dof over the attempt from `t_n` to `t`: the normal
     /// component moves the node onto the face, `f_k(t) − x_{n,k}`; a tangential (sticking)
-    /// component moves with the obstacle, `o(t) − o(t_n)`.
-    pub(crate) fn contact_increment(&self, dof: usize, c: &Contact, t: f64) -> Result<f64, String> {
-        let per = self.dim() + 1;
-        let k = dof % per;
-        let o = &self.model.process.obstacles[c.obstacle];
-        let (lo, hi) = box_at(o, t)?;
-        if k == c.axis {
-            let face = if c.upper { hi[k] } else { lo[k] };
-            Ok(face - self.model.mesh.nodes[c.node][k])
-        } else {
-            let (lo_n, _) = box_at(o, self.time)?;
-            Ok(lo[k] - lo_n[k])
+    /// component moves with the obstacle, `o(t) − o(t_n)`. Each obstacle's motion is evaluated
+    /// once at `t_n` and once at `t` (a scripted path costs two calls per attempt, not two per dof).
+    pub(crate) fn contact_increments(&self, t: f64) -> Result<Vec<(usize, f64)>, String> {
+        let obstacles = &self.model.process.obstacles;
+        if self.contacts.is_empty() {
+            return Ok(Vec::new());
         }
+        let now: Vec<_> = obstacles.iter().map(|o| box_at(o, t)).collect::<Result<_, _>>()?;
+        let start: Vec<_> = obstacles.iter().map(|o| box_at(o, self.time)).collect::<Result<_, _>>()?;
+        let per = self.dim() + 1;
+        Ok(self
+            .contact_dofs()
+            .into_iter()
+            .map(|(dof, c)| {
+                let k = dof % per;
+                let (lo, hi) = &now[c.obstacle];
+                let increment = if k == c.axis {
+                    (if c.upper { hi[k] } else { lo[k] }) - self.model.mesh.nodes[c.node][k]
+                } else {
+                    lo[k] - start[c.obstacle].0[k]
+                };
+                (dof, increment)
+            })
+            .collect())
     }
 
     /// After an accepted step: records the force every obstacle exerts on the material (the

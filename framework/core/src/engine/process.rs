@@ -21,10 +21,7 @@ impl Simulation {
     /// and the inlet rate); remembers the inlet's relative advance for the commit.
     pub(crate) fn process_increments(&mut self, t: f64) -> Result<Vec<(usize, f64)>, String> {
         let per = self.dim() + 1;
-        let mut out = Vec::new();
-        for (dof, c) in self.contact_dofs() {
-            out.push((dof, self.contact_increment(dof, &c, t)?));
-        }
+        let mut out = self.contact_increments(t)?;
         self.inlet_advance = 0.0;
         if let Some((motion, relative)) = self.inlet_increment(t)? {
             for n in self.inlet_row() {

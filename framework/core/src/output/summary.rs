@@ -113,6 +113,7 @@ pub fn summarize(
     ]);
     let balance = sim.measure_balance;
     let current = mesh.total_measure(&mesh.nodes);
+    let stress_free = sim.stress_free_measure();
     let measure = MeasureSummary {
         initial: balance.initial,
         current,
@@ -121,8 +122,8 @@ pub fn summarize(
         remeshing: balance.remeshing,
         net_change: balance.net_change(current),
         relative_net_change: balance.net_change(current) / (balance.initial + balance.created),
-        stress_free: sim.stress_free_measure(),
-        relative_mass_change: balance.net_change(sim.stress_free_measure()) / (balance.initial + balance.created),
+        stress_free,
+        relative_mass_change: balance.net_change(stress_free) / (balance.initial + balance.created),
     };
     let obstacles = sim
         .model
