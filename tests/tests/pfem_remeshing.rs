@@ -119,11 +119,8 @@ fn column_of(tau0: f64, remesh: bool, steps: usize) -> (Simulation, Vec<StepRepo
 fn hydrostatic_column_stays_at_rest_over_many_remeshes() {
     let (reference, _) = column(false, COLUMN_STEPS);
     let (sim, reports) = column(true, COLUMN_STEPS);
-    // The same run stopped at step 10: the first remesh (step 1 of 0, 1) replaces the
-    // alternating diagonals of the structured mesh, and in the steps after it the particles
-    // settle by 9e-9 m (5e-5 of the displacement, measured; 7e-12 m of it after step 4) while
-    // the nodal volume state of engine/volume.rs adapts to the new cells; from step 10 on nothing
-    // changes (the runs of 10 and 20 steps agree to all digits).
+    // The same run stopped at step 10, after which the column is at rest up to the jitter of
+    // the stabilisation on a remeshed grid (see the drift bound below).
     let (first, _) = column(true, 10);
     let remeshes = reports.iter().filter(|r| r.remesh.is_some()).count();
     // `every = 1` is due at every step after the first (`step > 0`).
@@ -147,10 +144,11 @@ fn hydrostatic_column_stays_at_rest_over_many_remeshes() {
     // Closed form, interior nodes (at least 2h from the top and the bed, where the lumped
     // gravity and the pressure stabilisation of the linear elements make O(h) boundary-layer
     // errors). Bound: 2ε ρ0 g H (ε ≈ 8e-4, the factor J and the finite-strain terms) plus
-    // 1 % of ρ0 g H for the discretisation.
+    // 1 % of ρ0 g H for the discretisation, plus the stabilisation's consistency error on the
+    // irregular cells of a remeshed grid, [`stabilisation_error`].
     let weight = RHO * G_ACC * COLUMN_HEIGHT;
     let constrained = BULK + 4.0 * SHEAR / 3.0;
-    let bound = 2.0 * weight / constrained * weight + 0.01 * weight;
+    let bound = 2.0 * weight / constrained * weight + 0.01 * weight + stabilisation_error();
     let mut worst = 0.0f64;
     for (node, x0) in sim.initial_positions.iter().enumerate() {
         if x0.y < 2.0 * SPACING || x0.y > COLUMN_HEIGHT - 2.0 * SPACING {
@@ -184,15 +182,46 @@ fn hydrostatic_column_stays_at_rest_over_many_remeshes() {
         offset.0, offset.1, drift.0, drift.1
     );
     // The first remesh replaces the alternating diagonals of the structured mesh by the
-    // Delaunay choice and carries the states by nearest neighbour: a one-time change of the
-    // discretisation, of the size of its error (1 % of the scales; measured 0.2 % and 0.1 %).
-    assert!(offset.0 < 1e-2 * u_scale, "displacement differs from the run without remeshing by {} m", offset.0);
-    assert!(offset.1 < 1e-2 * weight, "pressure differs from the run without remeshing by {} Pa", offset.1);
-    // No drift: the later remeshes find the same particles at rest, rebuild the same cells and
-    // carry the states exactly, so 20 more remeshes change nothing beyond the Newton tolerance
-    // (rtol 1e-8 of the increments; 1e-8 of the scales leaves a margin for 20 steps).
-    assert!(drift.0 < 1e-8 * u_scale, "displacement drifted by {} m over the remeshes", drift.0);
-    assert!(drift.1 < 1e-8 * weight, "pressure drifted by {} Pa over the remeshes", drift.1);
+    // Delaunay choice and carries the states by nearest neighbour: a change of the
+    // discretisation, of the size of its error: 1 % of the scales plus the stabilisation's
+    // error on irregular cells and its jitter (measured 8.7e-6 m, 5 % of |u|, and 129 Pa; 0.2 %
+    // and 0.1 % with the incremental pressure law, which froze the offsets of the first mesh).
+    let jitter_u = RHO * G_ACC * SPACING * SPACING / SHEAR;
+    assert!(
+        offset.0 < 1e-2 * u_scale + jitter_u,
+        "displacement differs from the run without remeshing by {} m",
+        offset.0
+    );
+    assert!(
+        offset.1 < 1e-2 * weight + stabilisation_error(),
+        "pressure differs from the run without remeshing by {} Pa",
+        offset.1
+    );
+    assert_rest_jitter_bounded(drift);
+}
+
+/// The consistency error of the pressure stabilisation for a hydrostatic pressure on the
+/// irregular cells of a remeshed grid, Pa. The Dohrmann–Bochev term of the total pressure law
+/// (fem/mixed_up.rs) gives a node the volume offset `S(p)_a/G`; for a linear `p` it is
+/// `∇p·Σ_c (x_a − x_c) V_c/(12 G)` over the node's cells, which cancels on the symmetric patches
+/// of the structured start and leaves `O(ρ0 g h)` of pressure on Delaunay patches. Measured
+/// (largest interior error, elastic column): 118 Pa at `h = 0.02` (0.29 `ρ0 g h`) and 64 Pa at
+/// `h = 0.01` (0.31 `ρ0 g h`): first order, as argued. Bound `0.5 ρ0 g h`.
+fn stabilisation_error() -> f64 {
+    0.5 * RHO * G_ACC * SPACING
+}
+
+/// At rest a remeshed column does not stay still to the Newton tolerance: each remesh
+/// re-triangulates near-cocircular particles (the structured grid's squares), a flipped diagonal
+/// changes the stabilisation's volume offset `S(p)/G` of its nodes, and the particles move to
+/// the new offset. The motion is a bounded jitter, not a drift (measured from step 10: |Δu|
+/// 4.4e-5 m and |Δp| 200 Pa after 20 remeshes, 5.5e-5 m and 158 Pa after 110). Bounds: the
+/// pressure change across a cell, `ρ0 g h` (406 Pa), and the displacement by which the offset of
+/// that pressure change moves a cell, `ρ0 g h² / G` (8.1e-5 m).
+fn assert_rest_jitter_bounded((du, dp): (f64, f64)) {
+    let cell_pressure = RHO * G_ACC * SPACING;
+    assert!(du < cell_pressure * SPACING / SHEAR, "displacement drifted by {du} m over the remeshes");
+    assert!(dp < cell_pressure, "pressure drifted by {dp} Pa over the remeshes");
 }
 
 const BLOCK_SIZE: f64 = 0.2;
@@ -290,10 +319,15 @@ fn slumping_bingham_block_keeps_its_area_through_remeshing() {
     // where J stays the cell's det F) they accumulate to cell J in [0.77, 1.29] (measured: the
     // test requires a spread above 0.1, so it sees whether the contrast is real). With the
     // remesher the volume state is the nodal density of engine/volume.rs: cell J in
-    // [0.997, 1.005] (measured); the bound 1e-2 (25 times the elastic strain) flags a doubling.
+    // [0.992, 1.013] (measured): the elastic strain plus the stabilisation's volume offset
+    // `S(p)/G` of the total pressure law (fem/mixed_up.rs), of the pressure change across a cell
+    // over `G`, `ρ0 g h / G = 4.1e-3`. The bound `|ln J| < 5 ρ0 g h / G` (2e-2) leaves 1.6 times
+    // the measured spread; the incremental law's accumulated offsets measured [0.997, 1.005] here
+    // but 1.85e-2 in the flow of pfem_flows.rs.
     let (plain_min, plain_max, _) = reference_volume(&plain);
     assert!(plain_max - plain_min > 0.1, "the Lagrangian block's cell J spread by only {}", plain_max - plain_min);
-    assert!(j_min > 0.99 && j_max < 1.01, "cell J of the PFEM block in [{j_min}, {j_max}]");
+    let offset = 5.0 * RHO * G_ACC * SPACING / SHEAR;
+    assert!(j_min.ln() > -offset && j_max.ln() < offset, "cell J of the PFEM block in [{j_min}, {j_max}]");
     // The area: without remeshing it changes by 1.1e-3 (measured), with remeshing by 8.6e-5
     // (measured; 3.7e-3 with the per-cell J). The bounds 2e-3 and 3e-4 flag a doubling of the
     // plain error and a threefold growth of the remeshed one.
@@ -314,16 +348,17 @@ const FLUID_STEPS: usize = 30;
 /// Once the overstress has relaxed (time constant `η/G = 1e-4 s`, a thousandth of a step), the
 /// deviator is at most `q = √3 τ0`, so in uniaxial strain `|σ_m - σ_yy| ≤ (2/3) q` and the pressure
 /// is hydrostatic: `p = J σ_m = -ρ0 g (H - Y)` up to `(2/3)√3 τ0 = 11.5 Pa`, the factor `J`
-/// (`ε ρ0 g H`, `ε ≤ ρ0 g H / K = 8e-4`) and the discretisation (1 % of `ρ0 g H`, as for the
-/// elastic column). Remeshing at every step must not make it drift: from step 10 on the state is
-/// at rest, and 20 more remeshes change it only at the Newton tolerance.
+/// (`ε ρ0 g H`, `ε ≤ ρ0 g H / K = 8e-4`) and the discretisation (1 % of `ρ0 g H` and the
+/// stabilisation's consistency error, as for the elastic column). Remeshing at every step must
+/// not make it drift: from step 10 on the state is at rest up to the jitter of the elastic
+/// column.
 #[test]
 fn viscoplastic_column_is_hydrostatic_and_does_not_drift() {
     let (sim, reports) = column_of(FLUID_TAU0, true, FLUID_STEPS);
     let (early, _) = column_of(FLUID_TAU0, true, 10);
     assert_eq!(reports.iter().filter(|r| r.remesh.is_some()).count(), FLUID_STEPS - 1);
     let weight = RHO * G_ACC * COLUMN_HEIGHT;
-    let bound = 2.0 / 3.0 * 3f64.sqrt() * FLUID_TAU0 + weight * weight / BULK + 0.01 * weight;
+    let bound = 2.0 / 3.0 * 3f64.sqrt() * FLUID_TAU0 + weight * weight / BULK + 0.01 * weight + stabilisation_error();
     let mut worst = 0.0f64;
     for (node, x0) in sim.initial_positions.iter().enumerate() {
         // Interior nodes, as for the elastic column (O(h) boundary layers at the top and bed).
@@ -347,10 +382,7 @@ fn viscoplastic_column_is_hydrostatic_and_does_not_drift() {
          iterations {iterations:?}"
     );
     assert!(worst < bound, "pressure off the hydrostatic closed form by {worst} Pa");
-    // At rest: 20 remeshes of unchanged cells carry the states exactly, so only the Newton
-    // tolerance (rtol 1e-8 of the increments) remains; 1e-8 of the scales leaves a margin.
-    assert!(du < 1e-8 * u_scale, "displacement drifted by {du} m over the remeshes");
-    assert!(dp < 1e-8 * weight, "pressure drifted by {dp} Pa over the remeshes");
+    assert_rest_jitter_bounded((du, dp));
 }
 
 /// The elastic volume ratio of a fresh-concrete state, `J_e = √det b_e` (`b_e` from the output
@@ -433,9 +465,15 @@ fn state_values(sim: &Simulation) -> Vec<Vec<f64>> {
 fn a_linear_log_volume_ratio_is_projected_exactly_and_its_mass_change_reported() {
     let size = 0.1;
     let mesh = rectangle_mesh([0.0, 0.0], [size, size], [5, 5]);
+    // Every particle is held: the hand-set `J` is an inelastic volume (the law's `J_e` is 1),
+    // which the projection's increments would turn into an elastic one that the total pressure
+    // law then relaxes by a deformation; held particles keep `det f = 1`, so that the `J` after
+    // the step is the projected one.
+    let mut mesh = mesh;
+    mesh.node_sets.insert("all".into(), (0..mesh.n_nodes()).collect());
     let mut model = Model::new(mesh, bingham(COLUMN_TAU0, COLUMN_ETA));
-    fix(&mut model, "bottom", 0);
-    fix(&mut model, "bottom", 1);
+    fix(&mut model, "all", 0);
+    fix(&mut model, "all", 1);
     let mut sim = simulation(model, true);
     let field = |x: &Vector3<f64>| (0.05 * (x.x + 2.0 * x.y) / size).exp();
     let centroid = |mesh: &Mesh, c: usize| mesh.cell(c).iter().map(|&n| mesh.nodes[n]).sum::<Vector3<f64>>() / 3.0;

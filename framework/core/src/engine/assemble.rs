@@ -3,7 +3,7 @@
 
 use super::simulation::Simulation;
 use super::stats::Phase;
-use crate::fem::mixed_up::{MAX_POINT_DOFS, PointState, point_residual};
+use crate::fem::mixed_up::{MAX_POINT_DOFS, PointState, PressureLaw, point_residual};
 use crate::fem::stress_points::MAX_PATCH_NODES;
 use crate::mesh::facet_normal;
 use crate::model::Neumann;
@@ -169,6 +169,8 @@ impl Simulation {
             system.values.iter_mut().for_each(|v| *v = 0.0);
         }
         let stabilize = self.model.formulation.pressure_stabilization;
+        // A remeshed domain has no lasting cells for the incremental law to sum over.
+        let pressure_law = if self.plugins.remesher.is_some() { PressureLaw::Total } else { PressureLaw::Incremental };
         let n_points = self.points.len();
         let mut batch_res = vec![0.0; BATCH * MAX_POINT_DOFS];
         let mut batch_mat = vec![0.0; if want_tangent { BATCH * MAX_POINT_DOFS * MAX_POINT_DOFS } else { 0 }];
@@ -204,6 +206,7 @@ impl Simulation {
                     pressure_n: &pressure_n[..nodes.len()],
                     bulk_modulus: response.moduli.bulk,
                     stabilization_modulus: stabilize.then_some(response.moduli.shear),
+                    pressure_law,
                 };
                 point_residual(&state, res, mat);
             };

@@ -12,7 +12,8 @@
 //!   `τ_mixed = dev τ + p̄ I`, `p̄ = Σ_a w_a p_a` the mean pressure over the domain,
 //! - pressure law (incremental, weak): `R_p,a = ∫ N_a [ln det f - (p - p_n)/K] dV_0 - S(p - p_n)_a`
 //!   `= V_0 w_a ln det f - Σ_b (M_ab/K + S_ab/μ) Δp_b` with the domain integrals
-//!   `w_a`, `M_ab = ∫ N_a N_b dV_0`, `S_ab` of [`crate::fem::stress_points::PointGeometry`],
+//!   `w_a`, `M_ab = ∫ N_a N_b dV_0`, `S_ab` of [`crate::fem::stress_points::PointGeometry`]
+//!   (on a remeshed domain the total form below, [`PressureLaw`]),
 //! - stabilisation (Dohrmann–Bochev polynomial pressure projection) of the pressure increment:
 //!   `S(Δp, q) = ∫ (1/μ) (Δp - Π0 Δp)(q - Π0 q) dV_0`, `Π0` the cell mean. It acts on the
 //!   increment, like the pressure law itself: on the total pressure it would add a spurious
@@ -28,9 +29,32 @@
 //!   flow modulus read off the algorithmic tangent was no better: its spectral terms carry the
 //!   law's own volumetric stress and were negative at some points.)
 //!
+//! **Under a remesher the law is total** ([`PressureLaw::Total`]):
+//! `R_p,a = ∫ N_a (p_law − p)/K dV_0 − S(p)_a = V_0 w_a p_law/K − Σ_b (M_ab/K + S_ab/μ) p_b`, with
+//! `p_law = tr τ/3` the law's mean Kirchhoff stress at the iterate (`K ln J_e`, `J_e` the elastic
+//! volume ratio of the law's state after aging and dilatancy). On a fixed mesh (constant `w`, `M`,
+//! `S`) the incremental form is this one summed over the steps; under a remesher it is not, because
+//! the sum stops telescoping: `S` and `M` change at every remesh, the state `J` is projected cell
+//! by cell while the pressure stays on the particles, new inlet cells come with their own state,
+//! and the nodal volume state (engine/volume.rs) follows the log of the nodal mean of `det f`
+//! while the incremental law constrains the mean of its log. The incremental form never restores
+//! the agreement of pressure and state once one of these has broken it, and the errors
+//! accumulated: example 02's compressed layer ended with `⟨ln J⟩ = +0.16 %` while its pressure
+//! said `⟨p/K⟩ = −1.3 %`. In the total form each is corrected in the step after it arises, and
+//! what is left is the stabilisation's compliance `S(p)/μ`, a volume offset of about
+//! `|p − Π0 p|/μ` (the pressure's variation across a cell over `G`) that does not accumulate.
+//! The stabilisation is total with it (with a total law and an incremental `S`, a held state
+//! would lose its stabilisation). The Lagrangian mesh keeps the incremental form: there the two
+//! agree, and the incremental one stays exact while the moduli age (`S` at the `μ` of each
+//! increment).
+//!
 //! The tangent is the exact linearisation: `K_uu = ∫ B_aᵀ c_mixed B_b + (∇N_a · τ_mixed ∇N_b) I`
 //! with `c_mixed = c - ⅓ I ⊗ (Iᵀc + 2τ) + (⅔ tr τ - 2p) 𝕀` (the Lie derivative of `dev τ + p I`),
-//! `K_up = V_0 ∇N_a w_b = K_puᵀ`, `K_pp = -M/K - S/μ`.
+//! `K_up = V_0 ∇N_a w_b`, `K_pp = -M/K - S/μ`, and `K_pu = K_upᵀ` for the incremental law. For the
+//! total law `K_pu = V_0 w_a (Iᵀc + 2τ)·B_b / (3K)` (`δ tr τ = (Iᵀc + 2τ) : δε`, the row already in
+//! `c_mixed`); a law whose volumetric response is `K ln J_e` with isochoric flow (log-strain
+//! elasticity, the fresh-concrete law with von Mises) has `Iᵀc + 2τ = 3K I`, and the tangent is
+//! symmetric again.
 
 use crate::tensor::{Tangent6, identity_mandel, sym_dyad_mandel, to_mandel};
 use nalgebra::{Matrix3, Vector3};
@@ -63,6 +87,17 @@ pub struct PointState<'a> {
     pub bulk_modulus: f64,
     /// Shear modulus `μ` scaling the stabilisation; `None` switches it off.
     pub stabilization_modulus: Option<f64>,
+    /// Incremental (Lagrangian mesh) or total (remeshed) pressure law.
+    pub pressure_law: PressureLaw,
+}
+
+/// The form of the weak pressure law (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PressureLaw {
+    /// `∫ N_a [ln det f − Δp/K] dV_0 − S(Δp)_a`: on a mesh that keeps its connectivity.
+    Incremental,
+    /// `∫ N_a (p_law − p)/K dV_0 − S(p)_a`: on a remeshed domain.
+    Total,
 }
 
 /// Mean pressure over the domain, `p̄ = Σ_a w_a p_a`.
@@ -99,10 +134,16 @@ pub fn point_residual(point: &PointState<'_>, residual: &mut [f64], tangent: Opt
     let inv_mu = point.stabilization_modulus.map_or(0.0, |mu| 1.0 / mu);
     // K_pp = -(M/K + S/μ)
     let pressure_stiffness = |a: usize, b: usize| inv_k * geo.pressure_mass[a][b] + inv_mu * geo.stabilization[a][b];
+    // R_p,a = V0 w_a e − Σ_b K_pp,ab (p_b − p_ref,b): e = ln det f, p_ref = p_n (incremental);
+    // e = p_law/K, p_ref = 0 (total).
+    let (volume, reference_pressure) = match point.pressure_law {
+        PressureLaw::Incremental => (point.log_det_f, point.pressure_n),
+        PressureLaw::Total => (point.kirchhoff_stress.trace() / 3.0 * inv_k, &[0.0; MAX_PATCH_NODES][..npatch]),
+    };
     for a in 0..npatch {
-        let mut r = v0 * weights[a] * point.log_det_f;
+        let mut r = v0 * weights[a] * volume;
         for b in 0..npatch {
-            r -= pressure_stiffness(a, b) * (point.pressure[b] - point.pressure_n[b]);
+            r -= pressure_stiffness(a, b) * (point.pressure[b] - reference_pressure[b]);
         }
         residual[a * per + dim] = r;
     }
@@ -141,8 +182,13 @@ pub fn point_residual(point: &PointState<'_>, residual: &mut [f64], tangent: Opt
                 }
                 // K_up: ∂R_u,a,i / ∂p_b = V0 ∂_i N_a w_b
                 k[r * n_local + bb * per + dim] = v0 * point.gradients[a][i] * weights[bb];
-                // K_pu: ∂R_p,b / ∂u_a,i = V0 w_b ∂_i N_a (δ ln det f = div δu)
-                k[(bb * per + dim) * n_local + r] = v0 * weights[bb] * point.gradients[a][i];
+                // K_pu: ∂R_p,b / ∂u_a,i = V0 w_b δe: ∂_i N_a (δ ln det f = div δu), or
+                // (Iᵀc + 2τ)·B_a,i / (3K) (δ tr τ of the law)
+                let volume_rate = match point.pressure_law {
+                    PressureLaw::Incremental => point.gradients[a][i],
+                    PressureLaw::Total => row.dot(&b[a][i]) * inv_k / 3.0,
+                };
+                k[(bb * per + dim) * n_local + r] = v0 * weights[bb] * volume_rate;
             }
             k[(a * per + dim) * n_local + bb * per + dim] = -pressure_stiffness(a, bb);
         }
