@@ -150,6 +150,14 @@ fn bingham_block(divisions: [usize; 2], contact: ContactKind, t_end: f64, arrest
 }
 
 impl FlowRun {
+    /// The front at time `t`, linear between the steps (cut steps make the step times of two
+    /// runs differ).
+    fn front_at(&self, t: f64) -> f64 {
+        let k = self.history.partition_point(|h| h.0 < t).clamp(1, self.history.len() - 1);
+        let ((t0, x0, _, _), (t1, x1, _, _)) = (self.history[k - 1], self.history[k]);
+        x0 + (x1 - x0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    }
+
     fn measure(&mut self, sim: &Simulation, area0: f64) {
         let mesh = &sim.model.mesh;
         let dim = 2;
@@ -207,11 +215,12 @@ impl FlowRun {
     fn check(&self, remeshing_mass: f64, cuts: usize) {
         let hydrostatic = RHO * G_ACC * HEIGHT;
         let estimate = hydrostatic + RHO * self.speed.powi(2) + 2.0 * TAU0;
-        // Interior (two spacings from the walls): measured 1.7e4 Pa on both meshes, 2.5 times the
+        // Interior (two spacings from the walls): measured 1.03e4 Pa (24 × 17), 1.5 times the
         // hydrostatic plus dynamic estimate (6.8e3 Pa): the impact pulses below reach into the
-        // block. Bound 4x.
+        // block. (1.7e4 Pa, 2.5 times, with the incremental pressure law, whose volume state
+        // drifted from the pressure.) Bound 2.5x.
         assert!(
-            self.interior.pressure < 4.0 * estimate,
+            self.interior.pressure < 2.5 * estimate,
             "interior pressure {} Pa, estimate {estimate} Pa",
             self.interior.pressure
         );
@@ -230,12 +239,13 @@ impl FlowRun {
             self.walls.pressure,
             hydrostatic + water_hammer
         );
-        // The volume state: the pressure law `ln J = p/K` is imposed weakly, with the Dohrmann–
-        // Bochev compliance `S(Δp)/G` on the pressure increments, so a cell's `ln J` may leave
-        // `p̄/K` by up to `|Δp − Π0 Δp|/G` per step, bounded over a run by the largest pressure
-        // over G (interior 1.7e-2, walls 4.8e-2 to 0.25 s); measured 5.9e-3 and 1.8e-2 to 0.25 s,
-        // and to 1 s 6.2e-3 and 1.8e-2 (24 × 17), 9.0e-3 and 3.0e-2 (48 × 34). The cells' own
-        // det f (the per-cell J of a Lagrangian mesh) spread to ±25 % in such a flow.
+        // The volume state: the total pressure law `ln J_e = p/K` (fem/mixed_up.rs) is imposed
+        // weakly, with the Dohrmann–Bochev compliance `S(p)/G`, so a cell's `ln J` may leave
+        // `p̄/K` by up to `|p − Π0 p|/G`, bounded by the largest pressure over G (interior 1.0e-2,
+        // walls 7.3e-2); measured to 0.25 s 1.6e-3 and 4.0e-3, to 1 s 1.8e-3 and 4.0e-3
+        // (24 × 17). With the incremental law, whose compliance accumulated over the steps, it was
+        // 5.9e-3 and 1.8e-2 to 0.25 s. The cells' own det f (the per-cell J of a Lagrangian mesh)
+        // spread to ±25 % in such a flow.
         for (zone, name) in [(&self.interior, "interior"), (&self.walls, "walls")] {
             assert!(
                 zone.law_mismatch < zone.pressure / SHEAR,
@@ -267,8 +277,8 @@ impl FlowRun {
 fn bingham_block_on_no_slip_walls_stays_physical() {
     let run = bingham_block([24, 17], ContactKind::Sticking, 0.25, 0.0);
     run.print("24 x 17, sticking");
-    // Mass the remeshes changed: measured -2.6e-6 to 0.25 s (the alpha shape is taken only where
-    // the boundary is not sound); bound 1e-4. No cuts.
+    // Mass the remeshes changed: measured -2.6e-5 to 0.25 s (-2.6e-6 with the incremental
+    // pressure law, whose J did not follow the impact pressures); bound 1e-4. No cuts.
     run.check(1e-4, 0);
     let (_, front, _, _) = *run.history.last().expect("ran");
     assert!(front > 1.5 * WIDTH, "the block collapses: front at {front} m");
@@ -321,14 +331,16 @@ fn bingham_block_arrests_beyond_the_lubrication_runout_on_both_meshes() {
         assert!(run.steps >= 1000, "1000+ steps without a crash: {} steps", run.steps);
         assert!(front > x_f - run.spacing, "front {front} m short of the lubrication runout {x_f} m");
         assert!(height < h0 + run.spacing, "heap {height} m above the lubrication height {h0} m");
-        fronts.push(run.history);
+        fronts.push(run);
     }
     let (coarse, fine) = (&fronts[0], &fronts[1]);
-    let worst = coarse.iter().zip(fine.iter()).map(|(c, f)| (c.1 / f.1 - 1.0).abs()).fold(0.0, f64::max);
-    eprintln!("largest relative difference of the fronts of the two meshes: {worst:.4}");
-    for (c, f) in coarse.iter().zip(fine.iter()) {
-        assert!((c.1 / f.1 - 1.0).abs() < 0.05, "at t = {:.3} s the fronts differ: {} m vs {} m", c.0, c.1, f.1);
+    let mut worst = 0.0f64;
+    for &(t, front, _, _) in &coarse.history {
+        let other = fine.front_at(t);
+        worst = worst.max((front / other - 1.0).abs());
+        assert!((front / other - 1.0).abs() < 0.05, "at t = {t:.3} s the fronts differ: {front} m vs {other} m");
     }
+    eprintln!("largest relative difference of the fronts of the two meshes: {worst:.4}");
 }
 
 /// The first 9 ms against an independent PFEM code on the same case: the Kratos Multiphysics
@@ -358,4 +370,35 @@ fn early_velocities_agree_with_an_independent_pfem_code() {
             }
         }
     }
+}
+
+/// Mesh convergence of the front in the fast phase on three meshes (h, h/2, h/4: 24 × 17,
+/// 48 × 34, 96 × 68, to t = 0.3 s, where the fronts of the two coarser meshes differ most).
+/// The no-slip layer is one cell thick, while the physical boundary layer `√(η t / ρ)` is
+/// 1.4 cm at 0.3 s, between one and three spacings: the front converges at first order, so the
+/// difference between successive meshes must shrink by about half. Checked: at every
+/// instant from 0.1 s, `|x_f(h/2) − x_f(h/4)|` at most 0.75 of `|x_f(h) − x_f(h/2)|` plus one
+/// fine spacing (the resolution of a front that advances by particles landing on the floor).
+/// Its cost is the 96 × 68 run (13k triangles, 300 steps).
+#[test]
+#[ignore = "three meshes to 0.3 s, about half an hour: cargo test --release -p strata-tests --test pfem_flows converge -- --ignored --nocapture"]
+fn bingham_block_front_converges_with_the_mesh() {
+    let runs: Vec<FlowRun> =
+        [[24, 17], [48, 34], [96, 68]].map(|d| bingham_block(d, ContactKind::Sticking, 0.3, 0.0)).into();
+    let fine_spacing = runs[2].spacing;
+    let mut worst_ratio = 0.0f64;
+    let times: Vec<f64> = runs[0].history.iter().map(|h| h.0).filter(|&t| t >= 0.1).collect();
+    for (k, &t) in times.iter().enumerate() {
+        let [coarse, middle, fine] = [0, 1, 2].map(|r| runs[r].front_at(t));
+        if k % 50 == 0 {
+            eprintln!("t = {t:.3} s: fronts {coarse:.4} {middle:.4} {fine:.4} m");
+        }
+        let (first, second) = ((coarse - middle).abs(), (middle - fine).abs());
+        worst_ratio = worst_ratio.max(second / first.max(fine_spacing));
+        assert!(
+            second <= 0.75 * first + fine_spacing,
+            "t = {t:.3} s: fronts {coarse} (h), {middle} (h/2), {fine} (h/4) m"
+        );
+    }
+    eprintln!("largest |x_f(h/2) - x_f(h/4)| / max(|x_f(h) - x_f(h/2)|, h/4): {worst_ratio:.3}");
 }

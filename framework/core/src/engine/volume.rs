@@ -38,12 +38,13 @@
 //! the particles carry: there the nodal update above is used. (A Lagrangian mesh of a flowing
 //! material keeps the null-space modes; the PFEM is what strata offers for flows.)
 //!
-//! **What is left** (measured in tests/tests/pfem_flows.rs and example 02): the pressure law
-//! constrains the nodal means of `ln det f`, while this state follows the logarithm of the nodal
-//! mean of `det f`; the two differ by about half the variance of the cell-wise step ratios
-//! (Jensen), so a remeshed flow's area, and `ln J`, drift above `p/K` by that much per step
-//! (example 02's layer: +1.3 % against `p/K0 = −0.8 %`). Imposing the pressure law on the nodal
-//! volume ratio would remove it; not done yet.
+//! **The pressure law closes the loop.** Within a step the pressure law constrains the nodal
+//! means of `ln det f`, while this state follows the logarithm of the nodal mean of `det f`; the
+//! two differ by half the variance of the cell-wise step ratios (Jensen). Under a remesher the
+//! pressure law is total (`p = p_law` of the state, fem/mixed_up.rs), so that difference, like
+//! the projection's, is corrected in the next step instead of accumulating (with the
+//! incremental law example 02's compressed layer ended 0.13 % above its stress-free area;
+//! tests/tests/layer_volume.rs).
 //!
 //! The material state learns the change through
 //! [`crate::plugin::MaterialBlock::rescale_volume`] with the factor `r̄_k / r_k` (its elastic
