@@ -122,7 +122,8 @@ fn decisive(failures: &[NewtonFailure]) -> &NewtonFailure {
 struct StepStart {
     /// Active cells at the start of the step (element activation).
     active_cells: usize,
-    /// Contact set at the start of the step.
+    /// Contact set at the start of the step, in the node numbering of the step's attempts (after
+    /// its remesh).
     contacts: Vec<super::contact::Contact>,
     /// Nodes released from contact at the last accepted step.
     released: Vec<usize>,
@@ -227,6 +228,8 @@ impl Simulation {
         start_of_step.remeshed = remesh.is_some();
         if let Some(r) = &remesh {
             self.measure_balance.remeshing += r.measure_after - r.measure_before;
+            // The remesh renumbered the nodes of the contact set: a cut attempt restores this one.
+            (start_of_step.contacts, start_of_step.released) = (self.contacts.clone(), self.released.clone());
         }
         let start = Instant::now();
         let detected = self.detect_contacts(dt).map_err(|e| setup_failure(self.time, dt, "detecting contact", e));
