@@ -299,13 +299,15 @@ fn refined_dam_break_is_resolved() {
 /// no-slip layer is one cell (`a/10` = 5.7 mm) thick, ten times the physical one, which slows the
 /// front. Checked with the same tolerance and conservation bounds as on the smooth bed.
 ///
-/// **Known failure, kept as the reproducer:** at `t = 0.10 s` (`T = 1.85`) a step fails at every
-/// size down to 3e-5 s with cells inverting inside the surge (x ≈ 0.04 m, y ≈ 0.03 m), above the
-/// particles the bed has stopped: the node-wise sticking contact stops a particle within one
-/// step, a shear the near-inviscid water does not spread; the Bingham block
-/// (tests/tests/pfem_flows.rs) survives it. Not investigated further.
+/// **Known failure, kept as the reproducer.** At `t = 0.10 s` a step failed at every size down to
+/// 3e-5 s with cells inverting inside the surge: a cut attempt after a remesh restored the
+/// contact set in the node numbering from before the remesh, so that interior nodes were held on
+/// the obstacles (fixed in engine/step.rs). Now the run passes that point; from `t ≈ 0.15 s`
+/// (`T ≈ 2.8`) the tip, whose bottom particles the bed stops, throws up a splash whose cells
+/// invert at the 2 ms step, and the steps are cut to 3e-5 s at every step (measured to
+/// `t = 0.153 s` with the CLI, 77 cuts in 150 steps; not run to its end at `T = 3.2`).
 #[test]
-#[ignore = "known failure: cells invert at t = 0.10 s; cargo test -p strata-tests --test dam_break no_slip -- --ignored"]
+#[ignore = "known failure: steps cut to 3e-5 s from t = 0.15 s; cargo test --release -p strata-tests --test dam_break no_slip -- --ignored"]
 fn no_slip_dam_break_front_follows_martin_and_moyce() {
     let run = dam_break_on(10, 2.0e-3, ContactKind::Sticking);
     run.print("a/10, dt 2 ms, no slip");

@@ -64,9 +64,11 @@ fn flowing_bingham_column_converges_without_cuts() {
             sim.counters.newton_iterations, sim.counters.cuts
         );
         assert_eq!(sim.counters.cuts, 0, "τ0 = {tau0}: steps were cut: {:?}", sim.cut_log);
-        // Measured: at most 13 iterations per step (the step after the first remesh of τ0 = 1);
-        // the cap is 25. 15 leaves a margin while catching a return to stalling.
-        assert!(iterations.iter().all(|&n| n <= 15), "τ0 = {tau0}: iterations {iterations:?}");
+        // Measured: at most 16 iterations per step (τ0 = 5; 13 before the PFEM's total pressure
+        // law of fem/mixed_up.rs, whose tangent is exact: the symmetric K_pu gives the same
+        // counts); the cap is 25. 20 leaves a margin while catching a return to stalling, where
+        // steps run into the cap.
+        assert!(iterations.iter().all(|&n| n <= 20), "τ0 = {tau0}: iterations {iterations:?}");
         // The accepted iterates were reached by damped steps: the line search did the work.
         assert!(backtracks > 0, "τ0 = {tau0}: no backtrack, the test no longer exercises the line search");
         // At rest, as in pfem_remeshing's viscoplastic column: `p = -ρ0 g (H - Y)` up to the

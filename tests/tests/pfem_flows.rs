@@ -215,9 +215,9 @@ impl FlowRun {
     fn check(&self, remeshing_mass: f64, cuts: usize) {
         let hydrostatic = RHO * G_ACC * HEIGHT;
         let estimate = hydrostatic + RHO * self.speed.powi(2) + 2.0 * TAU0;
-        // Interior (two spacings from the walls): measured 1.03e4 Pa (24 × 17), 1.5 times the
-        // hydrostatic plus dynamic estimate (6.8e3 Pa): the impact pulses below reach into the
-        // block. (1.7e4 Pa, 2.5 times, with the incremental pressure law, whose volume state
+        // Interior (two spacings from the walls): measured 1.03e4 Pa (24 × 17) and 1.46e4 Pa
+        // (48 × 34), 1.5 and 2.15 times the hydrostatic plus dynamic estimate (6.8e3 Pa): the
+        // impact pulses below reach into the block. (1.7e4 Pa, 2.5 times, with the incremental pressure law, whose volume state
         // drifted from the pressure.) Bound 2.5x.
         assert!(
             self.interior.pressure < 2.5 * estimate,
@@ -227,10 +227,11 @@ impl FlowRun {
         // At the walls the front folds onto the floor and particles land on it: an impact on a
         // rigid wall gives the compressible model's water-hammer pressure `ρ c v` (`c` the
         // longitudinal wave speed, `v` the normal impact velocity), which bounds the wall
-        // pressure with the largest speed (6.7e5 Pa here). Measured 7.1e4 Pa on the 24 × 17 mesh
-        // and 7.2e4 Pa on the 48 × 34 mesh: independent of the mesh, as an acoustic pressure is
-        // and a discretisation artefact would not be. Checked: the physical bound, and 1e5 Pa
-        // as a regression bound (the code before issue [pfem-trust] reached 1.3e5 Pa).
+        // pressure with the largest speed (6.7e5 Pa here). Measured 7.3e4 Pa on the 24 × 17 mesh
+        // and 8.4e4 Pa on the 48 × 34 mesh (7.1e4 and 7.2e4 with the incremental pressure law):
+        // nearly independent of the mesh, as an acoustic pressure is and a discretisation
+        // artefact would not be. Checked: the physical bound, and 1e5 Pa as a regression bound
+        // (the code before issue [pfem-trust] reached 1.3e5 Pa).
         let wave_speed = ((BULK + 4.0 * SHEAR / 3.0) / RHO).sqrt();
         let water_hammer = RHO * wave_speed * self.speed;
         assert!(
@@ -243,7 +244,7 @@ impl FlowRun {
         // weakly, with the Dohrmann–Bochev compliance `S(p)/G`, so a cell's `ln J` may leave
         // `p̄/K` by up to `|p − Π0 p|/G`, bounded by the largest pressure over G (interior 1.0e-2,
         // walls 7.3e-2); measured to 0.25 s 1.6e-3 and 4.0e-3, to 1 s 1.8e-3 and 4.0e-3
-        // (24 × 17). With the incremental law, whose compliance accumulated over the steps, it was
+        // (24 × 17), 2.2e-3 and 7.7e-3 (48 × 34). With the incremental law, whose compliance accumulated over the steps, it was
         // 5.9e-3 and 1.8e-2 to 0.25 s. The cells' own det f (the per-cell J of a Lagrangian mesh)
         // spread to ±25 % in such a flow.
         for (zone, name) in [(&self.interior, "interior"), (&self.walls, "walls")] {
@@ -305,9 +306,9 @@ fn bingham_block_on_no_slip_walls_stays_physical() {
 /// 0.575 m). Issue [pfem-trust] measured 1.2 % at 0.15 s and asks for that to the end, which is
 /// not reached yet.
 ///
-/// Measured (test profile, both meshes, every other check passing): 24 × 17: arrest at 0.755 s,
-/// front 0.558 m, heap 0.065 m; 48 × 34: arrest at 0.746 s, front 0.575 m, heap 0.059 m. One cut
-/// on each.
+/// Measured (release, both meshes, every other check passing): 24 × 17: arrest at 0.753 s,
+/// front 0.557 m, heap 0.064 m, 5 cuts; 48 × 34: arrest at 0.745 s, front 0.575 m, heap 0.059 m,
+/// no cut.
 #[test]
 #[ignore = "runs to arrest on both meshes, several minutes: cargo test --release -p strata-tests --test pfem_flows -- --ignored --nocapture"]
 fn bingham_block_arrests_beyond_the_lubrication_runout_on_both_meshes() {
@@ -319,8 +320,9 @@ fn bingham_block_arrests_beyond_the_lubrication_runout_on_both_meshes() {
         let run = bingham_block(divisions, ContactKind::Sticking, 1.0, 1e-4);
         run.print(&format!("{} x {}, sticking, to arrest", divisions[0], divisions[1]));
         // Over the whole run the alpha shapes taken where the front's surface folds onto the
-        // floor take in the gaps between its particles: measured +2.7e-3 of the mass on the
-        // coarse mesh (reported as `remeshing_mass`); bound 5e-3. One cut was measured.
+        // floor take in the gaps between its particles: measured +2.6e-3 of the mass on the
+        // coarse mesh and 7.3e-4 on the fine one (reported as `remeshing_mass`); bound 5e-3.
+        // Cuts measured: 5 (24 × 17, at the landing front) and 0 (48 × 34); bound 5.
         run.check(5e-3, 5);
         let arrest = run.arrest.expect("the kinetic energy decays to 1e-4 of its peak before t = 1 s");
         let (t, front, height, _) = *run.history.last().expect("ran");
