@@ -1,0 +1,98 @@
+"""`study`: result columns of a study's `study.csv` (docs/studies.md) against one parameter.
+
+The table's columns are `label`, the override keys, `status`, `wall_seconds`, `error`, then the
+metrics. Completed runs only. One panel per plotted column; one line per combination of the other
+varied overrides that are not tied to the horizontal column (tied: one value of it for each value
+of the horizontal column, like divisions that follow a size), as in `strata study --plot`.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+FIXED = ("label", "status", "wall_seconds", "error")
+
+
+def _number(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def read_table(path: Path) -> tuple[list[str], list[str], list[dict[str, str]]]:
+    """`(override columns, metric columns, completed rows)` of a `study.csv` (or of the one in the
+    folder `path`)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "study.csv"
+    if not path.is_file():
+        raise ValueError(f"{path}: not found; expected the study.csv that `strata study` writes in its output folder")
+    with path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        header = reader.fieldnames or []
+        rows = list(reader)
+    missing = [c for c in FIXED if c not in header]
+    if missing:
+        raise ValueError(f"{path}: columns {', '.join(missing)} missing; not a study.csv of `strata study`")
+    overrides = header[1:header.index("status")]
+    metrics = header[header.index("error") + 1:]
+    return overrides, metrics, [r for r in rows if r["status"] == "completed"]
+
+
+def _numeric(rows: list[dict[str, str]], col: str) -> bool:
+    return bool(rows) and all(_number(r[col]) is not None for r in rows)
+
+
+def _varies(rows: list[dict[str, str]], col: str) -> bool:
+    return len({r[col] for r in rows}) > 1
+
+
+def _tied(rows: list[dict[str, str]], col: str, x: str) -> bool:
+    seen: dict[str, str] = {}
+    return all(seen.setdefault(r[x], r[col]) == r[col] for r in rows)
+
+
+def plot_study(study: Path, out: Path, x: str | None = None, y: list[str] | None = None) -> list[str]:
+    """Writes the chart of the columns `y` (default: every numeric metric) against `x` (default:
+    the first numeric override that varies) to `out` (PNG); returns the plotted columns."""
+    overrides, metrics, rows = read_table(study)
+    if not rows:
+        raise ValueError(f"{study}: no completed run to plot")
+    columns = overrides + ["wall_seconds"] + metrics
+    numeric = [c for c in columns if _numeric(rows, c)]
+    if x is None:
+        x = next((c for c in overrides + metrics if c in numeric and _varies(rows, c)), None)
+        if x is None:
+            raise ValueError(f"{study}: no numeric column varies; columns: {', '.join(columns)}")
+    elif x not in numeric:
+        raise ValueError(f"{study}: --x `{x}` is not a numeric column; numeric columns: {', '.join(numeric)}")
+    y = y or [c for c in metrics if c in numeric and c != x]
+    bad = [c for c in y if c not in numeric]
+    if bad or not y:
+        raise ValueError(f"{study}: --y {', '.join(bad) or '(none)'}: numeric columns are {', '.join(numeric)}")
+    split = [c for c in overrides if c != x and _varies(rows, c) and not _tied(rows, c, x)]
+    groups: dict[str, list[dict[str, str]]] = {}
+    for r in rows:
+        groups.setdefault(", ".join(f"{c.split('.')[-1]} = {r[c]}" for c in split), []).append(r)
+    fig, axes = plt.subplots(len(y), 1, figsize=(8, 3.2 * len(y)), squeeze=False, dpi=100)
+    for ax, col in zip(axes[:, 0], y):
+        for name, members in groups.items():
+            pts = sorted((float(r[x]), float(r[col])) for r in members)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=name or None)
+        ax.set_ylabel(col)
+        ax.grid(True, alpha=0.3)
+        if split:
+            ax.legend(fontsize="small")
+    axes[-1, 0].set_xlabel(x)
+    fig.suptitle(f"{Path(study).name}: {len(rows)} completed runs")
+    fig.tight_layout()
+    fig.savefig(out, format="png")
+    plt.close(fig)
+    return y

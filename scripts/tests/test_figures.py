@@ -1,0 +1,92 @@
+"""`python -m strata_post study | traction | sections`: charts are written from the files they
+read, and a missing file or column is an error naming it."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from strata_post.cli import main  # noqa: E402
+from strata_post.run_dir import RunDirError  # noqa: E402
+from strata_post.sections import plot_sections  # noqa: E402
+from strata_post.study import plot_study, read_table  # noqa: E402
+from strata_post.traction import plot_traction  # noqa: E402
+
+STUDY = """label,mesh.size,materials.m.parameters.shear_modulus,status,wall_seconds,error,height,settlement_mm,note
+a,"[0.4, 0.05, 0.05]",1.0,completed,0.5,,0.05,0.28,x
+b,"[0.4, 0.05, 0.1]",1.0,completed,0.5,,0.1,1.1,x
+c,"[0.4, 0.05, 0.05]",2.0,completed,0.5,,0.05,0.14,x
+d,"[0.4, 0.05, 0.1]",2.0,completed,0.5,,0.1,0.55,x
+e,"[0.4, 0.05, 0.1]",4.0,failed,0.1,Newton failed,,,
+"""
+
+
+def _png_ok(path: Path) -> None:
+    from matplotlib.image import imread
+
+    img = imread(path)[..., :3]
+    assert (abs(img - 1.0).max(axis=2) > 0.1).mean() > 0.01, f"{path}: (almost) blank"
+
+
+def test_study_table_columns(tmp_path):
+    (tmp_path / "study.csv").write_text(STUDY)
+    overrides, metrics, rows = read_table(tmp_path)
+    assert overrides == ["mesh.size", "materials.m.parameters.shear_modulus"]
+    assert metrics == ["height", "settlement_mm", "note"]
+    assert [r["label"] for r in rows] == ["a", "b", "c", "d"]
+
+
+def test_study_chart(tmp_path):
+    (tmp_path / "study.csv").write_text(STUDY)
+    out = tmp_path / "s.png"
+    assert plot_study(tmp_path, out, x="height") == ["settlement_mm"]
+    _png_ok(out)
+    # default x: the first numeric override that varies (mesh.size is an array, not numeric)
+    assert plot_study(tmp_path / "study.csv", out) == ["height", "settlement_mm"]
+
+
+def test_study_errors(tmp_path):
+    with pytest.raises(ValueError, match="study.csv: not found"):
+        plot_study(tmp_path, tmp_path / "s.png")
+    (tmp_path / "study.csv").write_text(STUDY)
+    with pytest.raises(ValueError, match="--x `note` is not a numeric column; numeric columns: "
+                                         "materials.m.parameters.shear_modulus, wall_seconds, height, settlement_mm"):
+        plot_study(tmp_path, tmp_path / "s.png", x="note")
+    assert main(["study", str(tmp_path), "--out", str(tmp_path / "s.png"), "--y", "nope"]) == 2
+
+
+def test_traction_needs_its_file(tmp_path, capsys):
+    with pytest.raises(RunDirError, match="traction.csv: not found; the traction figure needs traction.csv"):
+        plot_traction(tmp_path, tmp_path / "t.png")
+    assert main(["traction", str(tmp_path), "--out", str(tmp_path / "t.png")]) == 2
+    assert "no strata run writes yet" in capsys.readouterr().err
+
+
+def test_traction_chart(tmp_path):
+    rows = "\n".join(f"{0.01 * i},{100.0 * i},{50.0 - i}" for i in range(20))
+    (tmp_path / "traction.csv").write_text("distance,layer_1,bed\n" + rows + "\n")
+    assert plot_traction(tmp_path, tmp_path / "t.png") == ["layer_1", "bed"]
+    _png_ok(tmp_path / "t.png")
+    (tmp_path / "traction.csv").write_text("distance,layer_1\n0.0,1.0\n0.1,abc\n")
+    with pytest.raises(ValueError, match=r"traction.csv:3: column `layer_1` = 'abc', expected a number"):
+        plot_traction(tmp_path, tmp_path / "t.png")
+
+
+def test_sections_need_their_files(tmp_path):
+    with pytest.raises(RunDirError, match="sections: not found; the cross-section figure needs sections/after_layer_N.csv"):
+        plot_sections(tmp_path, tmp_path / "c.png")
+
+
+def test_sections_overlay(tmp_path):
+    folder = tmp_path / "sections"
+    folder.mkdir()
+    for n, h in [(1, 0.02), (2, 0.019), (3, 0.018)]:
+        (folder / f"after_layer_{n}.csv").write_text(f"# w,z (m)\n-0.02,0\n0.02,0\n0.02,{h}\n-0.02,{h}\n")
+    assert plot_sections(tmp_path, tmp_path / "c.png") == 3
+    _png_ok(tmp_path / "c.png")
+    (folder / "after_layer_4.csv").write_text("-0.02,0\n0.02\n")
+    with pytest.raises(ValueError, match=r"after_layer_4.csv:2: '0.02', expected `w,z`"):
+        plot_sections(tmp_path, tmp_path / "c.png")
