@@ -10,6 +10,8 @@
 //! [`RateSchedule`] starts, ramps, pauses and stops, [`SpeedFollowingRate`] is `Q = k_Q v h` with
 //! the nozzle's actual speed `v = |ẋ(t)|`, and [`flow_rate`], [`slot_inlet_velocity`],
 //! [`round_inlet_velocity`] are the relations of numerics §12.
+//! A G-code file is read into the same path and a [`PiecewiseConstantRate`] from its E axis
+//! ([`read_gcode`]).
 //! [`ProcessScripts`] is the hook through which a scripting crate supplies scripted paths and
 //! rates ([`ProcessProgram`]).
 
@@ -17,8 +19,10 @@
 /// can build them without depending on nalgebra itself).
 pub use nalgebra::Vector3;
 
+mod gcode;
 mod motion;
 mod path;
+mod piecewise_rate;
 mod program;
 mod rate;
 mod segment;
@@ -26,8 +30,10 @@ mod shapes;
 mod speed_rate;
 mod stations;
 
+pub use gcode::{GcodeOptions, GcodeToolpath, Plane, parse_gcode, read_gcode};
 pub use motion::{NozzleMotion, TRAVEL_CHORDS};
 pub use path::{CONTINUITY_TOLERANCE, LayerSpan, LayeredSegment, NozzlePath};
+pub use piecewise_rate::PiecewiseConstantRate;
 pub use program::{ProcessPath, ProcessProgram, ProcessScripts};
 pub use rate::{InletRate, RateSchedule, flow_rate, round_inlet_velocity, slot_flow_rate, slot_inlet_velocity};
 pub use segment::Segment;

@@ -5,6 +5,7 @@
 //! rejected; every error names the file and the line/column or the key path, and what is allowed.
 
 mod build;
+mod gcode;
 mod load;
 mod overrides;
 mod plan;

@@ -1,11 +1,12 @@
 //! The printing process of a scene: `[[obstacles]]` (effect `contact`) and `[nozzle]` (effect
 //! `inlet`) to the model's [`Process`].
 
+use super::gcode::{is_gcode, nozzle_rate, nozzle_toolpath};
 use super::schema::{NozzleSpec, ObstacleSpec};
 use crate::mesh::Mesh;
 use crate::model::{ContactKind, Inlet, Process, RigidObstacle};
 use crate::plugin::Registry;
-use crate::process::{InletRate, NozzleMotion, ProcessProgram, SpeedFollowingRate, line};
+use crate::process::{GcodeToolpath, InletRate, NozzleMotion, ProcessProgram, SpeedFollowingRate, line};
 use nalgebra::Vector3;
 use std::path::Path;
 use std::sync::Arc;
@@ -31,12 +32,33 @@ fn corner(v: &[f64], dim: usize, key: &str) -> Result<Vector3<f64>, String> {
     Ok(x)
 }
 
-/// The nozzle's motion: a straight line (`nozzle.length` at `nozzle.speed`) or the path of a
-/// script (which has its own speed: `nozzle.speed` is then an error).
-fn nozzle_motion(spec: &NozzleSpec, dir: &Path, registry: &Registry) -> Result<Arc<dyn NozzleMotion>, String> {
+/// `nozzle.origin` agrees with the start of the path of `file`.
+fn check_origin(spec: &NozzleSpec, origin: Vector3<f64>, start: Vector3<f64>, file: &str) -> Result<(), String> {
+    if (start - origin).norm() > LEVEL_TOLERANCE * origin.norm().max(spec.width) {
+        return Err(format!(
+            "`nozzle.origin` = {:?}, but the path of {file} starts at [{}, {}] (they must agree)",
+            spec.origin, start.x, start.y
+        ));
+    }
+    Ok(())
+}
+
+/// The nozzle's motion: a straight line (`nozzle.length` at `nozzle.speed`), the path of a
+/// script, or a G-code toolpath (`toolpath`; scripts and G-code have their own speed:
+/// `nozzle.speed` is then an error).
+fn nozzle_motion(
+    spec: &NozzleSpec,
+    dir: &Path,
+    registry: &Registry,
+    toolpath: Option<&GcodeToolpath>,
+) -> Result<Arc<dyn NozzleMotion>, String> {
     let origin = Vector3::new(spec.origin[0], spec.origin[1], 0.0);
     if origin.iter().any(|x| !x.is_finite()) {
         return Err(format!("`nozzle.origin` = {:?}: coordinates must be finite (m)", spec.origin));
+    }
+    if let Some(t) = toolpath {
+        check_origin(spec, origin, t.path().start_point(), &spec.path)?;
+        return Ok(Arc::new(t.path().clone()));
     }
     if spec.path.ends_with(".rhai") {
         if let Some(v) = spec.speed {
@@ -56,36 +78,43 @@ fn nozzle_motion(spec: &NozzleSpec, dir: &Path, registry: &Registry) -> Result<A
             ));
         }
         let path = program.path.ok_or(format!("`nozzle.path`: {} defines no nozzle path", spec.path))?;
-        let start = path.motion().position(0.0)?;
-        if (start - origin).norm() > LEVEL_TOLERANCE * origin.norm().max(spec.width) {
-            return Err(format!(
-                "`nozzle.origin` = {:?}, but the path of {} starts at [{}, {}] (they must agree)",
-                spec.origin, spec.path, start.x, start.y
-            ));
-        }
+        check_origin(spec, origin, path.motion().position(0.0)?, &spec.path)?;
         return Ok(match path {
             crate::process::ProcessPath::Function(f) => f,
             crate::process::ProcessPath::Segments(p) => p,
         });
     }
     if spec.path != "straight" {
-        return Err(format!("`nozzle.path` = \"{}\": allowed are \"straight\" or a .rhai file", spec.path));
+        return Err(format!(
+            "`nozzle.path` = \"{}\": allowed are \"straight\", a .rhai file or a G-code file ({})",
+            spec.path,
+            super::gcode::GCODE_ENDINGS.join(", ")
+        ));
     }
     let length = positive(spec.length.ok_or("`nozzle.length` (m) is required for a straight path")?, "nozzle.length")?;
     let speed = positive(spec.speed.ok_or("`nozzle.speed` (m/s) is required for a straight path")?, "nozzle.speed")?;
     Ok(Arc::new(line(origin, origin + Vector3::new(length, 0.0, 0.0), speed)?))
 }
 
-/// The inlet rate: the script `nozzle.rate` (without `flow_factor`, `ramp_time`), or
-/// `Q = k_Q |ẋ(t)| h` following the nozzle's actual speed ([`SpeedFollowingRate`]).
+/// The inlet rate: the script `nozzle.rate` (without `flow_factor`, `ramp_time`), the E axis of
+/// the G-code `toolpath` when `nozzle.rate` names its file, or `Q = k_Q |ẋ(t)| h` following the
+/// nozzle's actual speed ([`SpeedFollowingRate`]).
 fn inlet_rate(
     spec: &NozzleSpec,
     motion: &Arc<dyn NozzleMotion>,
     standoff: f64,
     dir: &Path,
     registry: &Registry,
+    toolpath: Option<&GcodeToolpath>,
 ) -> Result<Arc<dyn InletRate>, String> {
     let Some(file) = &spec.rate else {
+        if let Some(v) = spec.volume_per_e {
+            return Err(format!(
+                "`nozzle.volume_per_e` = {v} is used only with the rate from E: set `nozzle.rate` = \"{}\" \
+                 (without it Q = k_Q v h follows the nozzle's speed)",
+                spec.path
+            ));
+        }
         let k = spec.flow_factor.unwrap_or(1.0);
         if !(k.is_finite() && k > 0.0) {
             return Err(format!("`nozzle.flow_factor` = {k}: must be a finite number > 0"));
@@ -101,6 +130,9 @@ fn inlet_rate(
             "`nozzle.rate` = \"{file}\" defines the rate: leave out `nozzle.flow_factor` and `nozzle.ramp_time` \
              (they build the rate Q = k_Q v h that follows the nozzle's speed, without a script)"
         ));
+    }
+    if is_gcode(file) {
+        return nozzle_rate(spec, file, toolpath);
     }
     let program = load_script(file, "nozzle.rate", dir, registry)?;
     let rate = program
@@ -137,7 +169,8 @@ pub(crate) fn build_process(
     registry: &Registry,
 ) -> Result<Process, String> {
     let dim = mesh.dim;
-    let motion = nozzle.map(|n| nozzle_motion(n, dir, registry)).transpose()?;
+    let toolpath = nozzle.map(|n| nozzle_toolpath(n, dir)).transpose()?.flatten();
+    let motion = nozzle.map(|n| nozzle_motion(n, dir, registry, toolpath.as_ref())).transpose()?;
     let mut process = Process::default();
     for (i, o) in obstacles.iter().enumerate() {
         let key = format!("obstacles[{i}]");
@@ -188,7 +221,7 @@ pub(crate) fn build_process(
             motion: Some(motion.clone()),
         });
     }
-    let rate = inlet_rate(spec, &motion, h, dir, registry)?;
+    let rate = inlet_rate(spec, &motion, h, dir, registry, toolpath.as_ref())?;
     let row = mesh.named_nodes(&spec.inlet_set).ok_or_else(|| {
         format!(
             "`nozzle.inlet_set` = \"{}\": the mesh has no such set; it has: {}",

@@ -190,8 +190,9 @@ fn frictionless() -> String {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NozzleSpec {
-    /// `"straight"` (along +x, `length` at `speed`) or a `.rhai` process script defining the path
-    /// (and possibly the rate), relative to the scene file.
+    /// `"straight"` (along +x, `length` at `speed`), a `.rhai` process script defining the path
+    /// (and possibly the rate), or a G-code file (`.gcode`, `.gco`, `.nc`: a longitudinal section,
+    /// x = X, y = Z), relative to the scene file.
     pub path: String,
     /// Outlet centre at `t = 0`, m (`[x, y]`).
     pub origin: [f64; 2],
@@ -218,8 +219,15 @@ pub struct NozzleSpec {
     pub flow_factor: Option<f64>,
     /// Time over which the rate ramps up from 0, s (default 0).
     pub ramp_time: Option<f64>,
-    /// A `.rhai` script defining `fn rate(t)` (m²/s per unit depth), instead of `k_Q v h`.
+    /// A `.rhai` script defining `fn rate(t)` (m²/s per unit depth), or the G-code file of `path`
+    /// (the rate from its E axis), instead of `k_Q v h`.
     pub rate: Option<String>,
+    /// Length unit of a G-code `path` before any G20/G21: `mm` (default), `cm`, `m` or `in`; F is
+    /// in this unit per minute.
+    pub gcode_units: Option<String>,
+    /// Area deposited per unit of E of a G-code `path` in the section (m² per unit of E, per unit
+    /// depth): `Q = volume_per_e · ΔE / duration` when `rate` names the G-code file.
+    pub volume_per_e: Option<f64>,
     /// Node set of the initial mesh holding the inlet row (default `top`).
     #[serde(default = "default_inlet_set")]
     pub inlet_set: String,

@@ -1,0 +1,159 @@
+//! G-code toolpaths (strata::process::parse_gcode) against the equivalent rhai process script:
+//! the same positions, velocities, layers and rates at sampled times (to round-off), the same
+//! extruded amounts over steps; a dwell deposits nothing; the 2D section mapping; bad G-code is a
+//! `file:line:` error naming what is allowed.
+
+use strata::process::{GcodeOptions, InletRate, NozzleMotion, Plane, ProcessPath, ProcessProgram, parse_gcode};
+use strata_script::load_process_source;
+
+/// Positions in m of order 0.1 from mm × 0.001 on one side and rhai literals on the other, times
+/// from sums of a few quotients: equal to a few roundings; 1e-13 absolute (m, s, m³) is a margin
+/// of ~10² over them and far below any real difference.
+const ROUND_OFF: f64 = 1e-13;
+
+/// Two layers: an L with a dwell at its corner and a faster leg back, then a move up by 10 mm and
+/// a last leg in relative coordinates; E at 50 per second on every printing move, so the rate is
+/// one constant `Q = 50 · volume_per_e` with the inlet closed during the dwell and the travel.
+const GCODE: &str = "\
+; two layers, mm
+G21
+G90
+M82
+G0 X0 Y0 Z10 F3000          ; places the nozzle (no time)
+G1 X100 Y0 E100             ; 0.1 m at 0.05 m/s: 0-2 s
+G1 Y50 E150                 ; 0.05 m: 2-3 s
+G4 P500                     ; dwell 3-3.5 s
+G92 E0
+G1 X0 E50 F6000             ; 0.1 m at 0.1 m/s: 3.5-4.5 s
+G0 Z20 F600                 ; up 10 mm at 0.01 m/s: 4.5-5.5 s, starts layer 1
+G91
+M83
+G1 X50 E50 F3000            ; 0.05 m: 5.5-6.5 s
+";
+
+/// The same toolpath built by the rhai helpers.
+const RHAI: &str = "\
+let a = line([0.0, 0.0, 0.01], [0.1, 0.0, 0.01], 0.05) + line([0.1, 0.0, 0.01], [0.1, 0.05, 0.01], 0.05);
+let a = a.dwell(0.5) + line([0.1, 0.05, 0.01], [0.0, 0.05, 0.01], 0.1);
+let b = line([0.0, 0.05, 0.01], [0.0, 0.05, 0.02], 0.01) + line([0.0, 0.05, 0.02], [0.05, 0.05, 0.02], 0.05);
+let path = stack(a, b, 0.0);
+let rate = ramp(0.0, 6.5, 0.0, 50.0 * 2e-9).pause(3.0, 3.5).pause(4.5, 5.5);
+";
+
+/// m³ per unit of E (a 2 mm² filament, E in mm).
+const VOLUME_PER_E: f64 = 2e-9;
+
+fn rhai() -> ProcessProgram {
+    load_process_source(RHAI, "same.rhai").unwrap()
+}
+
+fn times() -> Vec<f64> {
+    let mut t: Vec<f64> = (-50..=700).map(|k| k as f64 * 0.01 + 0.003).collect();
+    t.extend([0.0, 2.0, 3.0, 3.5, 4.5, 5.5, 6.5, 7.0]);
+    t
+}
+
+#[test]
+fn gcode_path_and_rate_equal_the_rhai_ones() {
+    let g = parse_gcode(GCODE, "two.gcode", GcodeOptions::new(Plane::Space)).unwrap();
+    let program = rhai();
+    let Some(ProcessPath::Segments(r)) = &program.path else { panic!("a segment path") };
+    let p = g.path();
+    assert_eq!(p.segment_count(), r.segment_count());
+    assert_eq!(p.layers().len(), 2);
+    assert_eq!(r.layers().len(), 2);
+    assert!((p.duration() - 6.5).abs() < ROUND_OFF && (p.length() - r.length()).abs() < ROUND_OFF);
+    let q = g.rate(VOLUME_PER_E).unwrap();
+    let rr = program.rate.as_ref().unwrap();
+    for t in times() {
+        let (a, b) = (p.position(t), r.position(t));
+        assert!((a - b).norm() < ROUND_OFF, "t = {t}: G-code at {a:?}, rhai at {b:?}");
+        assert!((p.velocity(t) - r.velocity(t)).norm() < ROUND_OFF, "t = {t}: velocity");
+        assert_eq!(p.layer_of(t), r.layer_of(t), "t = {t}: layer");
+        let (qa, qb) = (q.rate(t).unwrap(), rr.rate(t).unwrap());
+        assert!((qa - qb).abs() < ROUND_OFF * 1e-6, "t = {t}: rate {qa} against {qb}");
+    }
+    // over steps of 0.07 s (some hold a joint, the dwell's ends or the travel's)
+    let mut total = 0.0;
+    for k in 0..100 {
+        let (t0, t1) = (k as f64 * 0.07 - 0.2, (k + 1) as f64 * 0.07 - 0.2);
+        let (a, b) = (q.extruded(t0, t1).unwrap(), rr.extruded(t0, t1).unwrap());
+        assert!((a - b).abs() < ROUND_OFF * 1e-6, "[{t0}, {t1}]: {a} against {b}");
+        total += a;
+    }
+    let e_total = 100.0 + 50.0 + 50.0 + 50.0;
+    assert!((total - e_total * VOLUME_PER_E).abs() < ROUND_OFF * 1e-6, "{total}");
+    assert_eq!(g.total_extrusion(), e_total);
+}
+
+#[test]
+fn a_dwell_and_a_travel_deposit_nothing() {
+    let g = parse_gcode(GCODE, "two.gcode", GcodeOptions::new(Plane::Space)).unwrap();
+    let q = g.rate(VOLUME_PER_E).unwrap();
+    assert_eq!(g.path().dwell_intervals(), vec![(3.0, 3.5)]);
+    assert_eq!(q.extruded(3.0, 3.5).unwrap(), 0.0);
+    assert_eq!(q.extruded(4.5, 5.5).unwrap(), 0.0);
+    assert_eq!(q.rate(3.2).unwrap(), 0.0);
+    assert_eq!(g.path().travelled(3.0, 3.5).unwrap(), 0.0);
+    assert_eq!(g.path().position(3.2), g.path().position(3.0));
+}
+
+#[test]
+fn units_and_the_2d_section() {
+    // inches by G20, F in inches per minute; the section maps (X, Z) to (x, y)
+    let g = parse_gcode("G20\nG0 X0 Y1 Z1\nG1 X10 F60 E2\nG4 S1.5\n", "in.gcode", GcodeOptions::new(Plane::Section))
+        .unwrap();
+    let p = g.path();
+    assert!((p.end_point() - strata::process::Vector3::new(0.254, 0.0254, 0.0)).norm() < ROUND_OFF);
+    assert!((p.duration() - (10.0 + 1.5)).abs() < ROUND_OFF, "10 in at 1 in/s, then 1.5 s");
+    // the scene's unit before any G20/G21
+    let mut metres = GcodeOptions::new(Plane::Space);
+    metres.unit = GcodeOptions::unit_from_word("m").unwrap();
+    let g = parse_gcode("G0 X0 Y0 Z0\nG1 X0.2 F3\n", "m.gcode", metres).unwrap();
+    assert!((g.path().length() - 0.2).abs() < ROUND_OFF && (g.path().duration() - 4.0).abs() < ROUND_OFF);
+}
+
+#[test]
+fn bad_gcode_names_file_line_and_what_is_allowed() {
+    let place = "G0 X0 Y0 Z0 F600\n";
+    for (body, plane, says) in [
+        ("G28\n", Plane::Space, "bad.gcode:2: `G28` is not supported; allowed are G0, G1 (moves), G4 (dwell)"),
+        ("M104 S200\n", Plane::Space, "bad.gcode:2: `M104` is not supported; allowed are G0, G1"),
+        ("G2 X1 Y1 I1 J0\n", Plane::Space, "bad.gcode:2: `G2` is not supported"),
+        ("G1 X1.2.3\n", Plane::Space, "bad.gcode:2: `X1.2.3`: `1.2.3` is not a number"),
+        ("G1 X1,5\n", Plane::Space, "bad.gcode:2: `X1,5`: `1,5` is not a number"),
+        ("G1 X10 Q5\n", Plane::Space, "bad.gcode:2: `G1` does not take `Q`; allowed: X, Y, Z, E, F"),
+        (
+            "G0 X10 E1\n",
+            Plane::Space,
+            "bad.gcode:2: `G0` does not take `E`; allowed: X, Y, Z, F (G0 is a travel move: use G1 to extrude)",
+        ),
+        ("G1 X10 E5\nG1 X20 E4\n", Plane::Space, "bad.gcode:3: E goes back by 1 (a retraction)"),
+        ("G1 E5\n", Plane::Space, "bad.gcode:2: E advances without a move"),
+        ("G92 X0\n", Plane::Space, "bad.gcode:2: `G92` does not take `X`; allowed: E (G92 resets E only"),
+        ("G4 P1 S1\n", Plane::Space, "bad.gcode:2: `G4` takes one of P (milliseconds) or S (seconds)"),
+        ("G1 X10 F0\n", Plane::Space, "bad.gcode:2: `F0`: the feed rate must be > 0"),
+        (
+            "G1 X10 Y5\n",
+            Plane::Section,
+            "bad.gcode:2: Y = 0.005 m, but a 2D scene reads the G-code as a longitudinal section",
+        ),
+        ("G1 X10 (unclosed\n", Plane::Space, "bad.gcode:2: comment `(` not closed"),
+        ("G90 G1 X10\n", Plane::Space, "bad.gcode:2: `G1`: one command per line"),
+    ] {
+        let source = format!("{place}{body}");
+        let e = parse_gcode(&source, "bad.gcode", GcodeOptions::new(plane)).unwrap_err();
+        assert!(e.contains(says), "{body:?}: {e}");
+    }
+    for (source, says) in [
+        (
+            "G1 X10 F600\n",
+            "bad.gcode:1: `G1`: the first move places the nozzle where the path starts and must give X, Y and Z",
+        ),
+        ("G0 X0 Y0 Z0\nG1 X10\n", "bad.gcode:2: no feed rate yet: give F"),
+        ("; nothing\nG21\n", "bad.gcode: no G0/G1 move that moves the nozzle"),
+    ] {
+        let e = parse_gcode(source, "bad.gcode", GcodeOptions::new(Plane::Space)).unwrap_err();
+        assert!(e.contains(says), "{source:?}: {e}");
+    }
+}
