@@ -82,6 +82,14 @@ enum Command {
         /// Plot METRIC against PARAM into <out>/<metric>_vs_<param>.svg.
         #[arg(long, value_name = "METRIC:PARAM")]
         plot: Option<String>,
+        /// Slurm: write a job array of the runs not completed (<out>/slurm/) instead of running them.
+        #[command(flatten)]
+        slurm: commands::study::SlurmArgs,
+    },
+    /// Run one run of a study written by `strata study --slurm` (what its sbatch scripts call).
+    StudyJob {
+        /// The run's job file, <out>/slurm/<label>/job.json.
+        job: PathBuf,
     },
     /// Run a scene at several resolutions and measure error against wall time (docs/accuracy.md).
     Accuracy(commands::accuracy::AccuracyArgs),
@@ -116,7 +124,10 @@ pub fn main_with(registry: impl Fn() -> Registry + Sync) -> ExitCode {
         Command::Check { scene, overrides } => commands::check::check(&scene, &overrides, registry()),
         Command::Plugins { name, libraries } => commands::plugins::plugins(name.as_deref(), &libraries, registry()),
         Command::Point(args) => commands::point::point(&args, registry()),
-        Command::Study { script, jobs, out, plot } => commands::study::study(script, jobs, out, plot, &registry),
+        Command::Study { script, jobs, out, plot, slurm } => {
+            commands::study::study(script, jobs, out, plot, &slurm, &registry)
+        }
+        Command::StudyJob { job } => commands::study::study_job(&job, &registry),
         Command::Accuracy(args) => commands::accuracy::accuracy(args, &registry),
     };
     match result {

@@ -88,7 +88,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// One run from a clean folder to its final `run.json`.
-fn run_one(base: &Path, out: &Path, spec: &RunSpec, registry: &(dyn Fn() -> Registry + Sync)) -> Outcome {
+pub(crate) fn run_one(base: &Path, out: &Path, spec: &RunSpec, registry: &(dyn Fn() -> Registry + Sync)) -> Outcome {
     let start = Instant::now();
     let dir = run_dir(out, &spec.label);
     let prepared = (|| {

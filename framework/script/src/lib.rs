@@ -19,10 +19,12 @@ mod host;
 mod plan;
 mod plot;
 mod process;
+mod slurm;
 
 pub use accuracy::{AccuracyOptions, AccuracyReport, AccuracyRow, Reference, default_accuracy_out, run_accuracy};
 pub use host::{MAX_CALL_LEVELS, MAX_COLLECTION_SIZE, MAX_OPERATIONS, MAX_STRING_SIZE, WALL_CLOCK_LIMIT};
 pub use process::{RhaiProcessScripts, load_process_script, load_process_source};
+pub use slurm::{SlurmOptions, SlurmReport, gather_study, run_study_job, write_slurm_study};
 
 use exec::{Outcome, completed_before, execute_all, run_dir, threads_per_job};
 use host::{Host, dynamic_to_json, json_to_dynamic, toml_to_dynamic};
@@ -165,9 +167,14 @@ pub struct StudyReport {
 
 impl StudyReport {
     /// Exit status for the CLI: 0 when every run completed and every `metrics()` call
-    /// succeeded, 1 otherwise.
+    /// succeeded, 1 otherwise (a failed, or after [`gather_study`] an unfinished, run).
     pub fn exit_status(&self) -> u8 {
-        u8::from(self.failed > 0 || self.metric_errors > 0)
+        u8::from(self.failed > 0 || self.metric_errors > 0 || self.pending() > 0)
+    }
+
+    /// Runs not finished (only after [`gather_study`], whose runs may still be queued).
+    pub fn pending(&self) -> usize {
+        self.runs.iter().filter(|r| r.status == RunStatus::Pending).count()
     }
 }
 
