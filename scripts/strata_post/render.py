@@ -75,7 +75,6 @@ def draw(fr: Frame, step: Step, s: Scalar, view: str, edges: bool):
     lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if lo == hi:
         lo, hi = lo - 0.5, hi + 0.5
-    edge = dict(edgecolors="k", linewidth=0.2) if edges else dict(edgecolors="none", linewidth=0)
     if step.dim == 2 and s.on == "point" and np.all(np.isfinite(s.values)):
         t = Triangulation(step.points[:, 0], step.points[:, 1], step.cells)
         m = fr.axes.tripcolor(t, s.values, shading="gouraud", cmap=cmap, vmin=lo, vmax=hi, antialiased=False)
@@ -86,8 +85,8 @@ def draw(fr: Frame, step: Step, s: Scalar, view: str, edges: bool):
     nodes = step.cells if step.dim == 2 else boundary_faces(step.cells)[0]
     values = _face_values(s, cells, nodes)
     order = np.argsort(depth, kind="stable")  # farthest (smallest depth towards the viewer) first
-    pc = PolyCollection(tri[order], array=np.ma.masked_invalid(values[order]), cmap=cmap,
-                        antialiased=False, **edge)
+    pc = PolyCollection(list(tri[order]), array=np.ma.masked_invalid(values[order]), cmap=cmap,
+                        antialiased=False, edgecolors="k" if edges else "none", linewidths=0.2 if edges else 0.0)
     pc.set_clim(lo, hi)
     fr.axes.add_collection(pc)
     return pc

@@ -36,13 +36,13 @@ def read_table(path: Path) -> tuple[list[str], list[str], list[dict[str, str]]]:
         raise ValueError(f"{path}: not found; expected the study.csv that `strata study` writes in its output folder")
     with path.open(newline="") as f:
         reader = csv.DictReader(f)
-        header = reader.fieldnames or []
+        header = list(reader.fieldnames or [])
         rows = list(reader)
     missing = [c for c in FIXED if c not in header]
     if missing:
         raise ValueError(f"{path}: columns {', '.join(missing)} missing; not a study.csv of `strata study`")
-    overrides = header[1:header.index("status")]
-    metrics = header[header.index("error") + 1:]
+    overrides = list(header[1:header.index("status")])
+    metrics = list(header[header.index("error") + 1:])
     return overrides, metrics, [r for r in rows if r["status"] == "completed"]
 
 

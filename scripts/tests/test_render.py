@@ -26,6 +26,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pictures import boundary_pixels, dilated, drawn_mask, eroded, expected_mask, write_run  # noqa: E402
+
 from strata_post.cli import main  # noqa: E402
 from strata_post.fields import FieldError, read_step  # noqa: E402
 from strata_post.render import projected_triangles, render  # noqa: E402
@@ -36,18 +37,17 @@ def _l_shape_run(tmp_path: Path) -> Path:
     """An L-shaped 2D body (a 0.3 × 0.02 m layer and a 0.04 × 0.03 m column on it) of triangles."""
     xs, ys = np.linspace(0, 0.3, 31), np.linspace(0, 0.05, 6)
     pts = np.array([[x, y, 0.0] for y in ys for x in xs])
-    cells = []
+    triangles: list[list[int]] = []
     for r in range(5):
         for c in range(30):
             if r >= 2 and not (26 <= c < 30):
                 continue
             a, b = r * 31 + c, r * 31 + c + 1
-            cells += [[a, b, b + 31], [a, b + 31, a + 31]]
-    cells = np.array(cells)
-    used = np.unique(cells)
+            triangles += [[a, b, b + 31], [a, b + 31, a + 31]]
+    used = np.unique(triangles)
     remap = -np.ones(len(pts), int)
     remap[used] = np.arange(len(used))
-    pts, cells = pts[used], remap[cells]
+    pts, cells = pts[used], remap[np.array(triangles)]
     run = tmp_path / "run2d"
     write_run(run, pts, cells, "triangle",
               {"pressure": pts[:, 1].copy(), "velocity": np.tile([1.0, 0.0, 0.0], (len(pts), 1))},
@@ -122,7 +122,7 @@ def test_synthetic_3d_box_side_view(tmp_path):
     import itertools
 
     nx, ny, nz = 8, 2, 4
-    idx = lambda i, j, k: (k * (ny + 1) + j) * (nx + 1) + i  # noqa: E731
+    idx = lambda i, j, k: (k * (ny + 1) + j) * (nx + 1) + i
     pts = np.array([[0.4 * i / nx, 0.05 * j / ny, 0.2 * k / nz]
                     for k in range(nz + 1) for j in range(ny + 1) for i in range(nx + 1)])
     tets = []
