@@ -92,3 +92,50 @@ fn gcode_scene_keys_are_checked() {
         assert!(e.contains(says), "{overrides:?}: {e}");
     }
 }
+
+/// A box wall swept along a G-code toolpath (`mesh.sweep.path = "box.gcode"`: 3 layers of a
+/// 0.4 × 0.3 m rectangle at 1 cm/s, 2 cm apart, a 30 s move up between them) is the mesh swept
+/// along the equivalent rhai path (`layers(polyline(...), 3, 0.02, 30.0)`): the same nodes and
+/// activation times, to round-off.
+#[test]
+fn swept_mesh_along_gcode_equals_the_rhai_one() {
+    let dir = std::env::temp_dir().join(format!("strata-gcode-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/03_box_collapse/scene.toml");
+    std::fs::copy(&scene, dir.join("scene.toml")).expect("copy example 03");
+    let mut gcode = String::from("; 3 layers of a 0.4 x 0.3 m rectangle, mm\nG0 X0 Y0 Z20 F600\nM83\n");
+    for k in 0..3 {
+        if k > 0 {
+            gcode += &format!("G0 Z{} F40 ; 20 mm up at 40 mm/min: 30 s\n", 20 * (k + 1));
+        }
+        gcode += "G1 X400 E1 F600\nG1 Y300 E1\nG1 X0 E1\nG1 Y0 E1\n";
+    }
+    std::fs::write(dir.join("box.gcode"), gcode).expect("write the G-code");
+    std::fs::write(
+        dir.join("box.rhai"),
+        "let one = polyline([[0.0, 0.0, 0.02], [0.4, 0.0, 0.02], [0.4, 0.3, 0.02], [0.0, 0.3, 0.02], [0.0, 0.0, 0.02]], 0.01);\n\
+         let path = layers(one, 3, 0.02, 30.0);\n",
+    )
+    .expect("write the script");
+    let built = |path: &str| {
+        let file = dir.join("scene.toml");
+        let overrides = vec![format!("mesh.sweep.path=\"{path}\""), "mesh.sweep.layers=3".to_string()];
+        let parsed = load_scene(&file, &overrides).unwrap_or_else(|e| panic!("{e}"));
+        build(&parsed, "scene.toml", &dir, &registry()).unwrap_or_else(|e| panic!("{path}: {e}"))
+    };
+    let (g, r) = (built("box.gcode"), built("box.rhai"));
+    let (ng, nr) = (&g.model.mesh.nodes, &r.model.mesh.nodes);
+    assert_eq!(ng.len(), nr.len(), "node count");
+    let d = ng.iter().zip(nr).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    assert!(d < 1e-12, "nodes differ by {d:e} m");
+    let (ag, ar) = (&g.model.activation, &r.model.activation);
+    let (tg, tr) = (&ag.as_ref().expect("activation").cell_time, &ar.as_ref().expect("activation").cell_time);
+    let dt = tg.iter().zip(tr).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!(
+        "swept along G-code: {} nodes, {} cells, largest node distance {d:.1e} m, activation times {dt:.1e} s",
+        ng.len(),
+        tg.len()
+    );
+    assert!(dt < 1e-9, "activation times differ by {dt:e} s");
+    std::fs::remove_dir_all(&dir).ok();
+}

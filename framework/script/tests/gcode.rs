@@ -3,7 +3,7 @@
 //! extruded amounts over steps; a dwell deposits nothing; the 2D section mapping; bad G-code is a
 //! `file:line:` error naming what is allowed.
 
-use strata::process::{GcodeOptions, InletRate, NozzleMotion, Plane, ProcessPath, ProcessProgram, parse_gcode};
+use strata::process::{GcodeOptions, InletRate, NozzleMotion, Plane, ProcessPath, ProcessProgram, Travel, parse_gcode};
 use strata_script::load_process_source;
 
 /// Positions in m of order 0.1 from mm × 0.001 on one side and rhai literals on the other, times
@@ -156,4 +156,59 @@ fn bad_gcode_names_file_line_and_what_is_allowed() {
         let e = parse_gcode(source, "bad.gcode", GcodeOptions::new(Plane::Space)).unwrap_err();
         assert!(e.contains(says), "{source:?}: {e}");
     }
+}
+
+/// Two layers of a 0.2 × 0.1 m rectangle at 5 cm/s, 10 mm apart, after a leading pause of 0.5 s,
+/// with the travel between them (up at 1 cm/s: 1 s): as pauses ([`Travel::Pause`]) this is
+/// `layers(polyline(...), 2, 0.01, 1.0).start_at(0.5)`.
+const LAYERS_GCODE: &str = "\
+G0 X0 Y0 Z10 F3000
+G4 S0.5                 ; a leading pause
+M83
+G1 X200 E1
+G1 Y100 E1
+G1 X0 E1
+G1 Y0 E1
+G0 Z20 F600             ; 1 s up: the pause between the layers
+G1 X200 E1 F3000
+G1 Y100 E1
+G1 X0 E1
+G1 Y0 E1
+";
+
+#[test]
+fn travel_as_pauses_equals_rhai_layers() {
+    let options = GcodeOptions { travel: Travel::Pause, ..GcodeOptions::new(Plane::Space) };
+    let g = parse_gcode(LAYERS_GCODE, "layers.gcode", options).unwrap();
+    let rhai = load_process_source(
+        "let one = polyline([[0.0, 0.0, 0.01], [0.2, 0.0, 0.01], [0.2, 0.1, 0.01], [0.0, 0.1, 0.01], [0.0, 0.0, 0.01]], 0.05);\n\
+         let path = layers(one, 2, 0.01, 1.0).start_at(0.5);",
+        "layers.rhai",
+    )
+    .unwrap();
+    let Some(ProcessPath::Segments(r)) = &rhai.path else { panic!("a segment path") };
+    let p = g.path();
+    assert_eq!(p.layers().len(), 2);
+    assert!(p.layers().iter().all(|l| l.closed));
+    // the rhai path starts at 0.5 s; the G-code one at 0 with a leading pause of 0.5 s
+    assert!((p.end_time() - r.end_time()).abs() < ROUND_OFF);
+    for t in times().into_iter().map(|t| t * 2.0).filter(|&t| t >= 0.5) {
+        assert!(
+            (p.position(t) - r.position(t)).norm() < ROUND_OFF,
+            "t = {t}: {:?} against {:?}",
+            p.position(t),
+            r.position(t)
+        );
+        assert_eq!(p.layer_of(t), r.layer_of(t), "t = {t}");
+    }
+    for (a, b) in p.layers().iter().zip(r.layers()) {
+        assert!((a.start_time - b.start_time).abs() < ROUND_OFF && (a.end_time - b.end_time).abs() < ROUND_OFF);
+    }
+    // as moves, the same file has the move up in layer 1
+    let moves = parse_gcode(LAYERS_GCODE, "layers.gcode", GcodeOptions::new(Plane::Space)).unwrap();
+    assert_eq!(moves.path().layers()[1].length, 0.6 + 0.01);
+    // travel within a layer is an error there
+    let island = "G0 X0 Y0 Z10 F3000\nG1 X100 E1\nG0 X150\nG1 X200 E2\n";
+    let e = parse_gcode(island, "island.gcode", options).unwrap_err();
+    assert!(e.contains("island.gcode:3: a move without E within layer 0"), "{e}");
 }

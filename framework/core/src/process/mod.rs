@@ -30,7 +30,7 @@ mod shapes;
 mod speed_rate;
 mod stations;
 
-pub use gcode::{GcodeOptions, GcodeToolpath, Plane, parse_gcode, read_gcode};
+pub use gcode::{GcodeOptions, GcodeToolpath, Plane, Travel, parse_gcode, read_gcode};
 pub use motion::{NozzleMotion, TRAVEL_CHORDS};
 pub use path::{CONTINUITY_TOLERANCE, LayerSpan, LayeredSegment, NozzlePath};
 pub use piecewise_rate::PiecewiseConstantRate;

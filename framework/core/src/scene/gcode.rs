@@ -1,9 +1,11 @@
-//! `[nozzle]` with a G-code toolpath: `nozzle.path = "print.gcode"` (the nozzle follows the
-//! file's moves, read as a longitudinal section: x = X, y = Z), and `nozzle.rate` = the same file
-//! for the rate from its E axis, `Q = nozzle.volume_per_e · ΔE / duration` (m²/s per unit depth).
+//! G-code toolpaths in scenes: `[nozzle]` with `nozzle.path = "print.gcode"` (the nozzle follows
+//! the file's moves, read as a longitudinal section: x = X, y = Z), and `nozzle.rate` = the same
+//! file for the rate from its E axis, `Q = nozzle.volume_per_e · ΔE / duration` (m²/s per unit
+//! depth); and `mesh.sweep.path = "print.gcode"` (3D: the extruding moves are the layers, the
+//! travel between them the pauses).
 
 use super::schema::NozzleSpec;
-use crate::process::{GcodeOptions, GcodeToolpath, InletRate, Plane, read_gcode};
+use crate::process::{GcodeOptions, GcodeToolpath, InletRate, NozzlePath, Plane, Travel, read_gcode};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -40,12 +42,23 @@ pub(crate) fn nozzle_toolpath(spec: &NozzleSpec, dir: &Path) -> Result<Option<Gc
         ));
     }
     let mut options = GcodeOptions::new(Plane::Section);
-    if let Some(word) = &spec.gcode_units {
-        options.unit = GcodeOptions::unit_from_word(word).ok_or_else(|| {
-            format!("`nozzle.gcode_units` = \"{word}\": allowed are {}", GcodeOptions::UNIT_WORDS.join(", "))
-        })?;
-    }
+    options.unit = unit(spec.gcode_units.as_deref(), "nozzle.gcode_units")?;
     read_gcode(&dir.join(&spec.path), options).map(Some)
+}
+
+/// Metres per length unit of the key `key` = `word` (default mm).
+fn unit(word: Option<&str>, key: &str) -> Result<f64, String> {
+    let Some(word) = word else { return Ok(GcodeOptions::new(Plane::Space).unit) };
+    GcodeOptions::unit_from_word(word)
+        .ok_or_else(|| format!("`{key}` = \"{word}\": allowed are {}", GcodeOptions::UNIT_WORDS.join(", ")))
+}
+
+/// The path of `mesh.sweep.path` = the G-code `file` (relative to `dir`): 3D, travel between
+/// layers as pauses ([`Travel::Pause`]).
+pub(crate) fn sweep_path(file: &str, units: Option<&str>, dir: &Path) -> Result<NozzlePath, String> {
+    let options =
+        GcodeOptions { unit: unit(units, "mesh.sweep.gcode_units")?, plane: Plane::Space, travel: Travel::Pause };
+    Ok(read_gcode(&dir.join(file), options)?.path().clone())
 }
 
 /// The rate from the E axis of `toolpath` (`nozzle.rate` names the path's G-code file).

@@ -101,9 +101,12 @@ pub struct SweepSpec {
     pub height: f64,
     /// Cells of a rectangular section `[across, up]` (default [2, 1]).
     pub divisions: Option<[usize; 2]>,
-    /// Nozzle path: `straight`, `circle`, `rounded_rectangle`, or a `.rhai` script (relative to
-    /// the scene) that builds the path of all layers.
+    /// Nozzle path: `straight`, `circle`, `rounded_rectangle`, a `.rhai` script (relative to
+    /// the scene) that builds the path of all layers, or a G-code file (`.gcode`, `.gco`, `.nc`;
+    /// its extruding moves are the layers, the travel between them the pauses).
     pub path: String,
+    /// Length unit of a G-code `path` before any G20/G21: `mm` (default), `cm`, `m` or `in`.
+    pub gcode_units: Option<String>,
     /// Length of a straight path, m.
     pub length: Option<f64>,
     /// Outer size `[x, y]` of a rounded rectangle, m.

@@ -60,13 +60,20 @@ fn section(spec: &SweepSpec, dir: &Path) -> Result<Section, String> {
 
 /// The nozzle path of the first layer: a built-in shape (`straight` along +x of `length`,
 /// `circle` of `radius`, `rounded_rectangle` of `size` = [x, y] and corner `radius`) at
-/// `speed`, starting at `origin`; or, for a `.rhai` file, the path its script builds (all layers).
+/// `speed`, starting at `origin`; or, for a `.rhai` file, the path its script builds (all layers);
+/// or, for a G-code file, its extruding moves (all layers).
 fn nozzle_path(spec: &SweepSpec, dir: &Path, registry: &Registry) -> Result<NozzlePath, String> {
     let o = spec.origin.unwrap_or([0.0; 3]);
     if o.iter().any(|x| !x.is_finite()) {
         return Err(format!("`mesh.sweep.origin` = {o:?}: coordinates must be finite (m)"));
     }
     let origin = Vector3::new(o[0], o[1], o[2]);
+    if super::gcode::is_gcode(&spec.path) {
+        return super::gcode::sweep_path(&spec.path, spec.gcode_units.as_deref(), dir);
+    }
+    if spec.gcode_units.is_some() {
+        return Err(format!("`mesh.sweep.gcode_units` is for a G-code `mesh.sweep.path`, not \"{}\"", spec.path));
+    }
     if spec.path.ends_with(".rhai") {
         let scripts = registry
             .process_scripts()
@@ -92,7 +99,7 @@ fn nozzle_path(spec: &SweepSpec, dir: &Path, registry: &Registry) -> Result<Nozz
         }
         other => {
             return Err(format!(
-                "`mesh.sweep.path` = \"{other}\": allowed are \"straight\", \"circle\", \"rounded_rectangle\" or a .rhai file"
+                "`mesh.sweep.path` = \"{other}\": allowed are \"straight\", \"circle\", \"rounded_rectangle\", a .rhai file or a G-code file (.gcode, .gco, .nc)"
             ));
         }
     };

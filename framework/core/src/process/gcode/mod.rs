@@ -32,11 +32,22 @@
 //! real moves, so the nozzle rises at the feed rate instead of jumping. E must not go back (no
 //! retractions: the inlet rate is ≥ 0). In a 2D scene ([`Plane::Section`]) the file is a
 //! longitudinal section: `x = X`, `y = Z` (up), and Y must stay at its first value.
+//!
+//! **Travel as pauses** ([`Travel::Pause`], for a mesh swept along the path, which sweeps every
+//! move of a layer): the layers are the extruding moves, a new one at each new Z; the moves
+//! without E between two layers (and any dwell among them) become one pause of their total
+//! duration, after which the nozzle jumps to the next layer's start, as between the layers of
+//! `layers(...)`; travel before the first extruding move becomes a leading pause. A move without
+//! E within a layer (a jump between islands) is then an error.
 
 mod lexer;
 mod toolpath;
 
 pub use toolpath::Plane;
+
+use super::path::LayeredSegment;
+use super::segment::Segment;
+use toolpath::Move;
 
 use super::path::NozzlePath;
 use super::piecewise_rate::PiecewiseConstantRate;
@@ -50,12 +61,23 @@ pub struct GcodeOptions {
     pub unit: f64,
     /// How the axes map to the path's positions.
     pub plane: Plane,
+    /// What the moves without extrusion become.
+    pub travel: Travel,
+}
+
+/// What the moves without extrusion (travel) become.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Travel {
+    /// Moves at their feed rate (the nozzle follows the file).
+    Move,
+    /// Pauses between the layers of extruding moves (see the module).
+    Pause,
 }
 
 impl GcodeOptions {
-    /// Millimetres, in 3D.
+    /// Millimetres, travel as moves.
     pub fn new(plane: Plane) -> Self {
-        Self { unit: toolpath::MM, plane }
+        Self { unit: toolpath::MM, plane, travel: Travel::Move }
     }
 
     /// The length unit named `word` (`mm`, `cm`, `m`, `in`) in metres.
@@ -123,10 +145,62 @@ pub fn read_gcode(file: &Path, options: GcodeOptions) -> Result<GcodeToolpath, S
 
 /// Reads G-code `source` (`file` names it in messages).
 pub fn parse_gcode(source: &str, file: &str, options: GcodeOptions) -> Result<GcodeToolpath, String> {
-    let moves = toolpath::interpret(source, file, options.unit, options.plane)?;
+    let mut moves = toolpath::interpret(source, file, options.unit, options.plane)?;
+    if options.travel == Travel::Pause {
+        moves = travel_as_pauses(&moves, file)?;
+    }
     let extrusion = moves.iter().map(|m| m.extrusion).collect();
     let first_line = moves[0].line;
     let path = NozzlePath::from_layers(moves.iter().map(|m| m.segment).collect())
         .map_err(|e| format!("{file}:{first_line}: the toolpath is not a valid path: {e}"))?;
     Ok(GcodeToolpath { path, extrusion })
+}
+
+/// The moves with the travel between layers as pauses ([`Travel::Pause`]).
+fn travel_as_pauses(moves: &[Move], file: &str) -> Result<Vec<Move>, String> {
+    let extrudes = |m: &Move| m.extrusion > 0.0;
+    if !moves.iter().any(extrudes) {
+        return Err(format!("{file}: no move extrudes (E never advances): a swept mesh needs the extruding moves"));
+    }
+    let z = |m: &Move| m.segment.segment.end().map(|p| p.z);
+    let dwell = |duration: f64, layer: usize, line: usize| Move {
+        segment: LayeredSegment { segment: Segment::Dwell { duration }, layer },
+        extrusion: 0.0,
+        line,
+    };
+    let mut out: Vec<Move> = Vec::new();
+    let mut layer = 0;
+    let mut last_z = None;
+    // the moves since the last extruding one: total duration, first line, first travel's line
+    let (mut pause, mut pause_line, mut travel_line) = (0.0, 0, None);
+    for m in moves {
+        if !extrudes(m) {
+            if pause == 0.0 {
+                pause_line = m.line;
+            }
+            if m.segment.segment.is_motion() {
+                travel_line.get_or_insert(m.line);
+            }
+            pause += m.segment.segment.duration();
+            continue;
+        }
+        let new_layer = last_z.is_some_and(|l| z(m) != Some(l));
+        if let (Some(line), false, true) = (travel_line, new_layer, last_z.is_some()) {
+            return Err(format!(
+                "{file}:{line}: a move without E within layer {layer}: a swept mesh sweeps every move of a layer, \
+                 so travel is allowed only between layers (to a new Z)"
+            ));
+        }
+        if pause > 0.0 {
+            out.push(dwell(pause, layer, pause_line));
+        }
+        (pause, travel_line) = (0.0, None);
+        layer += usize::from(new_layer);
+        last_z = z(m);
+        out.push(Move { segment: LayeredSegment { segment: m.segment.segment, layer }, ..*m });
+    }
+    if pause > 0.0 {
+        out.push(dwell(pause, layer, pause_line));
+    }
+    Ok(out)
 }
