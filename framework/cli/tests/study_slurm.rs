@@ -157,3 +157,42 @@ fn slurm_errors() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.json: cannot read"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn slurm_resources_from_the_script_and_the_command_line() {
+    let dir = temp_dir("script");
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/01_elastic_wall/scene.toml");
+    let write = |name: &str, slurm: &str| {
+        let path = dir.join(name);
+        let text = format!(
+            "let base = {:?};\nlet runs = [#{{ \"output.every\": 0 }}];\n{slurm}\n",
+            base.display().to_string()
+        );
+        std::fs::write(&path, text).expect("write the script");
+        path
+    };
+    let script = write("ok.rhai", "let slurm = #{ time: \"00:10:00\", cpus_per_task: 2, sbatch: [\"--qos=long\"] };");
+    let out = dir.join("out");
+    let o = strata(&[
+        "study".as_ref(),
+        script.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--slurm".as_ref(),
+        "--time".as_ref(),
+        "00:05:00".as_ref(),
+    ]);
+    assert_status(&o, 0);
+    let array = read(&out.join("slurm/array.sh"));
+    for line in ["#SBATCH --time=00:05:00", "#SBATCH --cpus-per-task=2", "#SBATCH --qos=long", "SLURM_CPUS_PER_TASK:-2"]
+    {
+        assert!(array.contains(line), "array.sh lacks {line:?}:\n{array}");
+    }
+    assert!(!array.contains("00:10:00"), "the command line's --time wins");
+    let bad = write("bad.rhai", "let slurm = #{ walltime: \"1\" };");
+    let o = strata(&["study".as_ref(), bad.as_os_str(), "--out".as_ref(), out.as_os_str(), "--slurm".as_ref()]);
+    assert_status(&o, 2);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.rhai: `slurm.walltime`: unknown key; allowed are partition, time"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -489,7 +489,7 @@ pub fn run_accuracy(
             specs.len()
         )));
     }
-    let decl = Declaration { base: options.scene.clone(), base_text, runs: specs };
+    let decl = Declaration { base: options.scene.clone(), base_text, runs: specs, slurm: None };
     validate(&decl, &registry).map_err(|e| invalid(format!("invalid --vary/--set values: {}", e.message)))?;
     check_columns(&decl, &spec)?;
 

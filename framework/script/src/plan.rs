@@ -30,6 +30,8 @@ pub(crate) struct Declaration {
     pub base_text: String,
     /// The runs in declaration order.
     pub runs: Vec<RunSpec>,
+    /// The script's `slurm` map (Slurm resources of `strata study --slurm`), if it sets one.
+    pub slurm: Option<Map>,
 }
 
 fn invalid(message: impl Into<String>) -> StudyError {
@@ -70,7 +72,16 @@ pub(crate) fn declare(host: &Host, script: &Path) -> Result<Declaration, StudyEr
         }
         specs.push(spec);
     }
-    Ok(Declaration { base, base_text, runs: specs })
+    let slurm = match scope.get("slurm") {
+        None => None,
+        Some(v) => Some(v.read_lock::<Map>().map(|m| m.clone()).ok_or_else(|| {
+            invalid(format!(
+                "{file}: `slurm` is a {}, expected a map of Slurm resources (docs/studies.md)",
+                v.type_name()
+            ))
+        })?),
+    };
+    Ok(Declaration { base, base_text, runs: specs, slurm })
 }
 
 /// A run from `#{label: "...", set: #{...}}` or from a bare map of overrides (label `run_NNN`).

@@ -21,7 +21,9 @@ use std::time::Instant;
 use strata::output::write_atomic;
 use strata::plugin::Registry;
 
-/// Resources and submission of the job array (each becomes an `#SBATCH` line when given).
+/// Resources and submission of the job array (each becomes an `#SBATCH` line when given). A study
+/// script may set them too, `let slurm = #{ time: "00:30:00", cpus_per_task: 2, ... };`; the
+/// command line wins.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SlurmOptions {
     /// `--partition`.
@@ -112,10 +114,15 @@ pub fn write_slurm_study(
     slurm: &SlurmOptions,
     registry: impl Fn() -> Registry + Sync,
 ) -> Result<SlurmReport, StudyError> {
+    let (host, mut decl) = prepare(&options.script, &registry)?;
+    let file = options.script.display().to_string();
+    let slurm = &match &decl.slurm {
+        Some(map) => from_script(map, &file)?.overridden_by(slurm),
+        None => slurm.clone(),
+    };
     if let Some(0) = slurm.cpus_per_task {
         return Err(StudyError { status: 2, message: "--cpus-per-task 0: expected at least 1".into() });
     }
-    let (host, mut decl) = prepare(&options.script, &registry)?;
     decl.base = absolute(&decl.base)?;
     let out = absolute(&options.out)?;
     let slurm_dir = out.join("slurm");
@@ -196,6 +203,64 @@ pub fn write_slurm_study(
     write(&array, &script)?;
     let job_id = if slurm.submit { Some(submit(&array)?) } else { None };
     Ok(SlurmReport { array: Some(array), tasks: tasks.len(), skipped, job_id })
+}
+
+/// The keys of a study script's `slurm` map.
+const SCRIPT_KEYS: &str = "partition, time, cpus_per_task, mem, account, sbatch";
+
+/// The resources of a study script's `slurm` map: strings `partition`, `time`, `mem`,
+/// `account`, an integer `cpus_per_task` ≥ 1, an array of strings `sbatch`.
+fn from_script(map: &rhai::Map, file: &str) -> Result<SlurmOptions, StudyError> {
+    let invalid = |m: String| StudyError { status: 2, message: format!("{file}: `slurm.{m}") };
+    let mut out = SlurmOptions::default();
+    for (key, value) in map {
+        let text = || value.clone().into_string().map_err(|t| invalid(format!("{key}` is a {t}, expected a string")));
+        match key.as_str() {
+            "partition" => out.partition = Some(text()?),
+            "time" => out.time = Some(text()?),
+            "mem" => out.mem = Some(text()?),
+            "account" => out.account = Some(text()?),
+            "cpus_per_task" => {
+                let n = value
+                    .as_int()
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| invalid(format!("cpus_per_task` = {value}, expected a whole number ≥ 1")))?;
+                out.cpus_per_task = Some(n as usize);
+            }
+            "sbatch" => {
+                let items = value.read_lock::<rhai::Array>().map(|a| a.clone()).ok_or_else(|| {
+                    invalid(format!("sbatch` is a {}, expected an array of strings", value.type_name()))
+                })?;
+                out.extra = items
+                    .into_iter()
+                    .map(|v| v.into_string().map_err(|t| invalid(format!("sbatch` holds a {t}, expected strings"))))
+                    .collect::<Result<_, _>>()?;
+            }
+            other => return Err(invalid(format!("{other}`: unknown key; allowed are {SCRIPT_KEYS}"))),
+        }
+    }
+    Ok(out)
+}
+
+impl SlurmOptions {
+    /// These resources with every one that `command_line` gives replacing it (its `sbatch`
+    /// options are added after these), and `command_line`'s binary and submission.
+    fn overridden_by(self, command_line: &SlurmOptions) -> SlurmOptions {
+        let c = command_line.clone();
+        let mut extra = self.extra;
+        extra.extend(c.extra);
+        SlurmOptions {
+            partition: c.partition.or(self.partition),
+            time: c.time.or(self.time),
+            cpus_per_task: c.cpus_per_task.or(self.cpus_per_task),
+            mem: c.mem.or(self.mem),
+            account: c.account.or(self.account),
+            extra,
+            submit: c.submit,
+            strata: c.strata,
+        }
+    }
 }
 
 /// `sbatch --parsable ARRAY`: the job id.
