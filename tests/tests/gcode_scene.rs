@@ -4,7 +4,7 @@
 //! same arithmetic: the particles end where the rhai run puts them, exactly, through the dwell.
 //! With the rate from the file's E axis (`nozzle.rate = "path.gcode"`, `volume_per_e = h · 1 mm`,
 //! the same `Q = k_Q v h` computed as `ΔE/Δt` per move) the rate per step differs by round-off:
-//! the particles agree to round-off until a remesh decision flips on it (measured: 4e-17 m at
+//! the particles agree to round-off until a remesh decision flips on it (measured: 1e-16 m at
 //! 1 s, 6e-5 m from about 2 s on: one particle placed differently), so they are compared at 1 s and
 //! what entered, `∫ Q dt`, through the dwell. The scene keys of G-code paths are checked.
 
@@ -17,7 +17,7 @@ const SCENE: &str = "data/inlet_speed/scene.toml";
 const END: f64 = 2.7;
 /// Before any remesh decision has flipped on round-off (see the module).
 const EARLY: f64 = 1.0;
-/// Round-off of positions of order 0.1 m after 50 steps (measured 4e-17 m), m.
+/// Round-off of positions of order 0.1 m after 50 steps (measured 1e-16 m), m.
 const ROUND_OFF: f64 = 1e-14;
 
 fn registry() -> strata::plugin::Registry {

@@ -117,9 +117,13 @@ fn units_and_the_2d_section() {
 fn bad_gcode_names_file_line_and_what_is_allowed() {
     let place = "G0 X0 Y0 Z0 F600\n";
     for (body, plane, says) in [
-        ("G28\n", Plane::Space, "bad.gcode:2: `G28` is not supported; allowed are G0, G1 (moves), G4 (dwell)"),
+        (
+            "G28\n",
+            Plane::Space,
+            "bad.gcode:2: `G28` is not supported; allowed are G0, G1 (moves), G2/G3 (arcs in XY by I, J), G4 (dwell)",
+        ),
         ("M104 S200\n", Plane::Space, "bad.gcode:2: `M104` is not supported; allowed are G0, G1"),
-        ("G2 X1 Y1 I1 J0\n", Plane::Space, "bad.gcode:2: `G2` is not supported"),
+        ("G5 X1 Y1\n", Plane::Space, "bad.gcode:2: `G5` is not supported"),
         ("G1 X1.2.3\n", Plane::Space, "bad.gcode:2: `X1.2.3`: `1.2.3` is not a number"),
         ("G1 X1,5\n", Plane::Space, "bad.gcode:2: `X1,5`: `1,5` is not a number"),
         ("G1 X10 Q5\n", Plane::Space, "bad.gcode:2: `G1` does not take `Q`; allowed: X, Y, Z, E, F"),
@@ -211,4 +215,52 @@ fn travel_as_pauses_equals_rhai_layers() {
     let island = "G0 X0 Y0 Z10 F3000\nG1 X100 E1\nG0 X150\nG1 X200 E2\n";
     let e = parse_gcode(island, "island.gcode", options).unwrap_err();
     assert!(e.contains("island.gcode:3: a move without E within layer 0"), "{e}");
+}
+
+#[test]
+fn arcs_equal_the_rhai_arcs() {
+    // a half circle G3 (counter-clockwise seen from +z) around (50, 0) mm, a straight leg, three
+    // quarters G2 (clockwise) around (150, 50), a full circle G2 around (100, 0); 10 then 20 mm/s
+    let source =
+        "G0 X0 Y0 Z10 F600\nG3 X100 Y0 I50 J0 E10\nG1 Y50 E15\nG2 X150 Y0 I50 J0 E20 F1200\nG2 X150 Y0 I-50 J0 E30\n";
+    let g = parse_gcode(source, "arcs.gcode", GcodeOptions::new(Plane::Space)).unwrap();
+    let rhai = load_process_source(
+        "let pi = PI();\n\
+         let path = arc([0.05, 0.0, 0.01], 0.05, pi, pi, 0.01) + line([0.1, 0.0, 0.01], [0.1, 0.05, 0.01], 0.01)\n\
+             + arc([0.15, 0.05, 0.01], 0.05, pi, -1.5 * pi, 0.02) + arc([0.1, 0.0, 0.01], 0.05, 0.0, -2.0 * pi, 0.02);",
+        "arcs.rhai",
+    )
+    .unwrap();
+    let Some(ProcessPath::Segments(r)) = &rhai.path else { panic!("a segment path") };
+    let p = g.path();
+    assert_eq!(p.segment_count(), 4);
+    assert!((p.length() - r.length()).abs() < ROUND_OFF && (p.duration() - r.duration()).abs() < 1e-12);
+    for k in 0..=400 {
+        let t = p.duration() * k as f64 / 400.0;
+        assert!(
+            (p.position(t) - r.position(t)).norm() < 1e-12,
+            "t = {t}: {:?} against {:?}",
+            p.position(t),
+            r.position(t)
+        );
+        assert!((p.velocity(t) - r.velocity(t)).norm() < 1e-12, "t = {t}: velocity");
+    }
+    // counter-clockwise: from (0, 0) around (0.05, 0) the G3 passes (0.05, −0.05)
+    let t_mid = 0.05 * std::f64::consts::FRAC_PI_2 / 0.01;
+    assert!((p.position(t_mid) - strata::process::Vector3::new(0.05, -0.05, 0.01)).norm() < ROUND_OFF);
+    for (body, says) in [
+        (
+            "G2 X100 Y0 R50\n",
+            "arcs.gcode:2: `G2` does not take `R`; allowed: X, Y, Z, I, J, E, F (arcs by their centre offset I, J",
+        ),
+        ("G2 X100 Y10 I50 J0\n", "arcs.gcode:2: `G2`: the end point is"),
+        ("G3 X100 Y0 Z20 I50 J0\n", "arcs.gcode:2: `G3`: an arc must keep Z"),
+    ] {
+        let e = parse_gcode(&format!("G0 X0 Y0 Z10 F600\n{body}"), "arcs.gcode", GcodeOptions::new(Plane::Space))
+            .unwrap_err();
+        assert!(e.contains(says), "{body:?}: {e}");
+    }
+    let e = parse_gcode("G0 X0 Y0 Z10 F600\nG2 X100 Z10 I50\n", "arcs.gcode", GcodeOptions::new(Plane::Section))
+        .unwrap_err();
+    assert!(e.contains("arcs.gcode:2: `G2`: an arc in the XY plane has no place in a 2D section"), "{e}");
 }

@@ -2,7 +2,7 @@
 //! `G1` with `X = 10.5`, `Y = -2`, `F = 1200`.
 
 /// The commands the toolpath reader accepts, for messages.
-pub(super) const COMMANDS: &str = "G0, G1 (moves), G4 (dwell), G20/G21 (inch/mm), G90/G91 (absolute/relative XYZ), \
+pub(super) const COMMANDS: &str = "G0, G1 (moves), G2/G3 (arcs in XY by I, J), G4 (dwell), G20/G21 (inch/mm), G90/G91 (absolute/relative XYZ), \
      G92 (set position), M82/M83 (absolute/relative E)";
 
 /// One command: its letter and number (`G`, 1) and its parameter words in order.

@@ -1,6 +1,7 @@
 //! The G-code interpreter: commands in file order to the moves of the nozzle, with the modal
 //! state (units, absolute/relative coordinates and E, feed rate, current position and layer).
 
+use super::arc::arc;
 use super::lexer::{COMMANDS, Command, parse_line};
 use crate::process::{LayeredSegment, Segment};
 use nalgebra::Vector3;
@@ -84,6 +85,7 @@ fn allowed(c: &Command) -> Option<&'static str> {
     Some(match (c.letter, c.number) {
         ('G', 0) => "XYZF",
         ('G', 1) => "XYZEF",
+        ('G', 2 | 3) => "XYZIJEF",
         ('G', 4) => "PS",
         ('G', 92) => "E",
         ('G', 20 | 21 | 90 | 91) | ('M', 82 | 83) => "",
@@ -102,12 +104,13 @@ impl State {
             let hint = match c.name().as_str() {
                 "G92" => " (G92 resets E only; a shift of X, Y or Z is not supported)",
                 "G0" => " (G0 is a travel move: use G1 to extrude)",
+                "G2" | "G3" => " (arcs by their centre offset I, J; the R form is not supported)",
                 _ => "",
             };
             return Err(format!("`{}` does not take `{l}`; allowed: {what}{hint}", c.name()));
         }
         match (c.letter, c.number) {
-            ('G', 0 | 1) => self.motion(c, line),
+            ('G', 0..=3) => self.motion(c, line),
             ('G', 4) => dwell(c, self.layer, line),
             ('G', 20) => self.set(|s| s.unit = INCH),
             ('G', 21) => self.set(|s| s.unit = MM),
@@ -189,7 +192,7 @@ impl State {
                 to.y, self.section_y
             ));
         }
-        if to == from {
+        if to == from && c.number < 2 {
             if extrusion > 0.0 {
                 return Err("E advances without a move of X, Y or Z: an extruder-only move is not a nozzle move".into());
             }
@@ -203,8 +206,22 @@ impl State {
             self.layer_z = to.z;
         }
         self.layer_has_move = true;
+        let segment = if c.number >= 2 {
+            if self.plane == Plane::Section {
+                return Err(format!(
+                    "`{}`: an arc in the XY plane has no place in a 2D section (x = X, y = Z)",
+                    c.name()
+                ));
+            }
+            let offset = (c.get('I').unwrap_or(0.0) * self.unit, c.get('J').unwrap_or(0.0) * self.unit);
+            let a = arc(from, to, offset, c.number == 2, speed).map_err(|e| format!("`{}`: {e}", c.name()))?;
+            // the arc ends on its circle: the next move starts there
+            to = a.end().unwrap_or(to);
+            a
+        } else {
+            Segment::Line { from: self.mapped(from), to: self.mapped(to), speed }
+        };
         self.position = Some(to);
-        let segment = Segment::Line { from: self.mapped(from), to: self.mapped(to), speed };
         segment.validate().map_err(|e| format!("`{}`: {e}", c.name()))?;
         Ok(Some(Move { segment: LayeredSegment { segment, layer: self.layer }, extrusion, line }))
     }
