@@ -9,15 +9,16 @@
 //! |---|---|
 //! | `G0 X Y Z F` | travel move (a straight line at the feed rate, no extrusion) |
 //! | `G1 X Y Z E F` | move, extruding what E advances |
-//! | `G2`/`G3 X Y I J E F` | clockwise/counter-clockwise arc in the XY plane around `start + (I, J)`, at constant Z (a full circle when it ends where it starts) |
+//! | `G2`/`G3 X Y I J E F` | clockwise/counter-clockwise arc in the XY plane around `start + (I, J)` at constant Z (a full circle when it ends where it starts) |
 //! | `G4 P<ms>` / `G4 S<s>` | dwell: the nozzle rests, nothing is extruded |
 //! | `G20` / `G21` | lengths (X, Y, Z, F) in inches / millimetres |
 //! | `G90` / `G91` | absolute / relative X, Y, Z |
 //! | `M82` / `M83` | absolute / relative E |
 //! | `G92 E<e>` | set the E position (e.g. `G92 E0`) |
 //!
-//! Anything else (the R form of arcs, helices, homing G28, a G92 shift of X/Y/Z, temperatures, fans, ...) is an
-//! error `file:line: ...` naming what is allowed, as are numbers that are not plain decimals.
+//! Anything else (the R form of arcs, helices, homing G28, a G92 shift of X/Y/Z, temperatures,
+//! fans, ...) is an error `file:line: ...` naming what is allowed, as are numbers that are not
+//! plain decimals.
 //!
 //! **Units.** Lengths are in the length unit: millimetres unless the scene says otherwise
 //! ([`GcodeOptions::unit`]), switched by `G20`/`G21`; F is in length units per minute and becomes
@@ -27,11 +28,12 @@
 //!
 //! **Mapping.** The first G0/G1 places the nozzle where the path starts (X, Y and Z absolute;
 //! it takes no time and cannot extrude); time 0 is then. Every later move that changes the
-//! position is a [`Segment::Line`] (an arc: a [`Segment::Arc`], ending on its circle even where the
-//! file's end point is off it by up to 1e-3 of the radius) at the modal feed rate (a move that changes nothing is skipped;
-//! one that advances E without moving is an error); `G4` is a [`Segment::Dwell`]. A move that ends
-//! at a new Z starts a new layer (so a Z hop makes two layers); the moves between layers are
-//! real moves, so the nozzle rises at the feed rate instead of jumping. E must not go back (no
+//! position is a [`Segment::Line`] at the modal feed rate (an arc a [`Segment::Arc`], ending on
+//! its circle even where the file's end point is off it by up to 1e-3 of the radius; a move that
+//! changes nothing is skipped, one that advances E without moving is an error); `G4` is a
+//! [`Segment::Dwell`]. A move that ends at a new Z starts a new layer (so a Z hop starts new
+//! layers); the moves between layers are real moves, so the nozzle rises at the feed rate
+//! instead of jumping. E must not go back (no
 //! retractions: the inlet rate is ≥ 0). In a 2D scene ([`Plane::Section`]) the file is a
 //! longitudinal section: `x = X`, `y = Z` (up), and Y must stay at its first value.
 //!
@@ -48,13 +50,11 @@ mod toolpath;
 
 pub use toolpath::Plane;
 
-use super::path::LayeredSegment;
-use super::segment::Segment;
-use toolpath::Move;
-
-use super::path::NozzlePath;
+use super::path::{LayeredSegment, NozzlePath};
 use super::piecewise_rate::PiecewiseConstantRate;
+use super::segment::Segment;
 use std::path::Path;
+use toolpath::Move;
 
 /// How to read a G-code file.
 #[derive(Debug, Clone, Copy, PartialEq)]
