@@ -13,7 +13,6 @@ use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// What a case runs.
@@ -233,38 +232,15 @@ const CASES: &[Case] = &[
 /// Longest time one command may take; the infinite-loop script stops in about a second.
 const TIMEOUT: Duration = Duration::from_secs(120);
 
-/// The corpus folder.
+/// The corpus folder, `tests/data/bad/` of the workspace (shared with the parser mutation test
+/// and the fuzz targets).
 fn corpus() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bad")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/bad")
 }
 
-/// The `strata` binary, built once per test process.
-///
-/// `env!("CARGO_BIN_EXE_strata")` exists only in the crate that defines the binary (strata-cli),
-/// which this crate does not depend on. So the test asks the cargo that built it to build the
-/// binary with the same profile and target directory (a no-op when it is up to date) and takes
-/// the executable's path from cargo's JSON messages.
+/// The `strata` binary that cargo builds for this crate's integration tests.
 fn strata_binary() -> &'static Path {
-    static BINARY: OnceLock<PathBuf> = OnceLock::new();
-    BINARY.get_or_init(|| {
-        let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
-        let profile = if cfg!(debug_assertions) { "test" } else { "release" };
-        let output = Command::new(env!("CARGO"))
-            .args(["build", "-p", "strata-cli", "--bin", "strata", "--message-format=json", "--profile", profile])
-            .arg("--manifest-path")
-            .arg(&manifest)
-            .stderr(Stdio::inherit())
-            .output()
-            .expect("start cargo to build the strata binary");
-        assert!(output.status.success(), "cargo could not build the strata binary");
-        let stdout = String::from_utf8_lossy(&output.stdout);
-        stdout
-            .lines()
-            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
-            .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == "strata")
-            .find_map(|m| m["executable"].as_str().map(PathBuf::from))
-            .expect("cargo reports the strata executable")
-    })
+    Path::new(env!("CARGO_BIN_EXE_strata"))
 }
 
 /// Every file under `root` (relative path → contents).
