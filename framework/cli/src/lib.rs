@@ -15,11 +15,14 @@
 //! }
 //! ```
 //!
-//! Exit status: 0 success (a physical failure of a printed structure is a result), 1 a numerical
-//! failure or a run that stopped (set-up, process, linear-solver error, no convergence without
-//! evidence of a limit point, output failure), 2 invalid input.
+//! Exit status ([`exit`]): 0 success (a physical failure of a printed structure is a result), 1 a
+//! numerical failure or a run that stopped (set-up, process, linear-solver error, no convergence
+//! without evidence of a limit point, output failure), 2 invalid input, 130 interrupted (Ctrl-C or
+//! SIGTERM: checkpoint and `summary.json` written, resumable).
 
 mod commands;
+pub mod exit;
+mod interrupt;
 mod progress;
 
 use clap::{Parser, Subcommand};
@@ -89,7 +92,7 @@ enum Command {
 
 /// A failure with its exit status.
 pub struct Failure {
-    /// 1: the run stopped; 2: invalid input.
+    /// One of the statuses of [`exit`].
     pub status: u8,
     /// What to print.
     pub message: String,

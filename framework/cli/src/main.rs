@@ -9,7 +9,9 @@
 //! - 1: a numerical failure or a run that stopped: a set-up error, a process (script) error, a
 //!   linear-solver error, no convergence without evidence of a limit point, or output that could
 //!   not be written; `summary.json` records it (`status = "failed"`, `failure`);
-//! - 2: invalid input (scene parse or validation, a missing checkpoint, an unknown plugin).
+//! - 2: invalid input (scene parse or validation, a missing checkpoint, an unknown plugin);
+//! - 130: interrupted (Ctrl-C or SIGTERM): the run stopped after an accepted step and wrote a
+//!   checkpoint and `summary.json` (`status = "interrupted"`); `--resume` continues it.
 
 use std::process::ExitCode;
 

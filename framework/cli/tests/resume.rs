@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use strata::engine::{
     CutRecord, EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, PhaseTimes, Simulation, SimulationState,
 };
-use strata::output::{Checkpoint, OutputState, SceneIdentity, decode_checkpoint, encode_checkpoint};
+use strata::output::{Checkpoint, FORMAT_VERSION, OutputState, SceneIdentity, decode_checkpoint, encode_checkpoint};
 use strata::scene::{build, load_libraries, load_scene, scene_dir};
 
 /// The example scene shipped with the repository.
@@ -228,6 +228,56 @@ fn kill_and_resume(scene: &Path, overrides: &[String], root: &Path) {
     assert_eq!(checkpoints(&b), checkpoints(&a), "the resumed run keeps the same last two checkpoints");
 }
 
+/// Ctrl-C (SIGINT) during a run without periodic checkpoints (the default interval, 10 minutes,
+/// is never reached): the run stops after the step it is computing with status 130, writes
+/// `summary.json` (status `interrupted`) and a checkpoint of that step, and tells how to resume;
+/// the resumed run ends with the files of an uninterrupted one.
+#[test]
+fn interrupted_run_writes_summary_and_checkpoint_and_resumes_to_identical_results() {
+    let root = temp_dir("sigint");
+    let scene = example_scene();
+    let overrides: Vec<String> = wall_overrides().into_iter().filter(|o| !o.starts_with("output.checkpoint")).collect();
+    let (a, b) = (root.join("A"), root.join("B"));
+    assert_status(&output(run_command(&scene, &overrides, &["--out", a.to_str().unwrap()])), 0);
+    assert!(checkpoints(&a).is_empty(), "a short run writes no checkpoint: {:?}", checkpoints(&a));
+    let rows = history_rows(&a);
+
+    let child = run_command(&scene, &overrides, &["--out", b.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the strata binary");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while history_rows(&b) < 3 {
+        assert!(Instant::now() < deadline, "no history rows after 120 s");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("run kill");
+    assert!(kill.success());
+    let interrupted = child.wait_with_output().unwrap();
+    assert_status(&interrupted, 130);
+    let text = stderr(&interrupted);
+    let stopped_at = history_rows(&b);
+    assert!(stopped_at < rows, "interrupted after {stopped_at} of {rows} steps: {text}");
+    assert!(text.contains("strata: interrupt: stopping after the current step"), "{text}");
+    assert!(text.contains("(summary.json: status `interrupted`, checkpoint in"), "{text}");
+    assert!(
+        text.contains(&format!("continue with: strata run {} --resume {}", scene.display(), b.display())),
+        "{text}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    assert_eq!(summary["counters"]["steps"], stopped_at);
+    assert_eq!(checkpoints(&b), [format!("ckpt_{stopped_at:06}.bin")]);
+
+    let resumed = output(run_command(&scene, &overrides, &["--resume", b.to_str().unwrap()]));
+    assert_status(&resumed, 0);
+    assert!(stderr(&resumed).contains(&format!("(step {stopped_at}, t = ")), "{}", stderr(&resumed));
+    assert_same_results(&a, &b);
+    std::fs::remove_dir_all(root).unwrap();
+}
+
 #[test]
 fn killed_elastic_run_resumes_to_identical_results() {
     let root = temp_dir("elastic");
@@ -279,8 +329,10 @@ fn killed_pfem_print_resumes_to_identical_results() {
 }
 
 /// A damaged newest checkpoint is skipped with a warning in favour of the one before, and the
-/// result is still identical; a checkpoint of another format version, another scene text or
-/// other overrides, a missing directory or no checkpoint at all are invalid input (status 2).
+/// result is still identical; resuming a completed run does nothing and says so; a comment-only
+/// edit and another checkpoint interval resume; a checkpoint of another format version or of
+/// other scene values (the changed keys named), a missing directory or no checkpoint at all are
+/// invalid input (status 2).
 #[test]
 fn damaged_and_mismatched_checkpoints() {
     let root = temp_dir("damaged");
@@ -290,6 +342,9 @@ fn damaged_and_mismatched_checkpoints() {
     assert_status(&output(run_command(&scene, &overrides, &["--out", a.to_str().unwrap()])), 0);
     assert_eq!(checkpoints(&a), ["ckpt_000020.bin", "ckpt_000022.bin"]);
     copy_dir(&a, &b);
+    // B is a run that was killed after its last checkpoint (it has no summary.json).
+    let killed = || std::fs::remove_file(b.join("summary.json")).unwrap();
+    killed();
     let newest = b.join("checkpoints/ckpt_000022.bin");
     let bytes = std::fs::read(&newest).unwrap();
     std::fs::write(&newest, &bytes[..bytes.len() - 100]).unwrap();
@@ -303,37 +358,59 @@ fn damaged_and_mismatched_checkpoints() {
     assert!(text.contains("resuming from") && text.contains("ckpt_000020.bin (step 20"), "{text}");
     assert_same_results(&a, &b);
 
+    // Resuming a completed run does nothing and says so.
+    let history = std::fs::read(b.join("history.csv")).unwrap();
+    let again = output(run_command(&scene, &overrides, &["--resume", b.to_str().unwrap()]));
+    assert_status(&again, 0);
+    assert!(
+        stderr(&again).contains("already completed (summary.json: status `completed`, t = 2.4e0 s)"),
+        "{}",
+        stderr(&again)
+    );
+    assert_eq!(std::fs::read(b.join("history.csv")).unwrap(), history);
+    killed();
+
     let resume = |overrides: &[String], dir: &Path| {
         let o = output(run_command(&scene, overrides, &["--resume", dir.to_str().unwrap()]));
         assert_status(&o, 2);
         stderr(&o)
     };
-    // Other overrides: both identities are named.
+    // Other overrides: the changed key is named with both values.
     let mut other = overrides.clone();
     other[1] = "time.end=3.0".into();
     let e = resume(&other, &b);
-    assert!(
-        e.contains("ckpt_000022.bin: the checkpoint was written for scene") && e.contains("--set time.end=2.4"),
-        "{e}"
-    );
-    assert!(e.contains("but this run is scene") && e.contains("--set time.end=3.0"), "{e}");
-    // Another scene text with the same overrides.
+    assert!(e.contains("ckpt_000022.bin: the checkpoint was written for") && e.contains("--set time.end=2.4"), "{e}");
+    assert!(e.contains("the scene values differ now") && e.contains("--set time.end=3.0"), "{e}");
+    assert!(e.contains("`time.end`: 2.4 → 3.0") && !e.contains("`mesh"), "{e}");
+    // A comment-only edit of the scene file and another checkpoint interval resume.
     let copy = root.join("scene.toml");
     std::fs::write(&copy, std::fs::read_to_string(&scene).unwrap() + "\n# edited\n").unwrap();
+    let mut interval = overrides.clone();
+    interval[3] = "output.checkpoint_every=3".into();
+    let o = output(run_command(&copy, &interval, &["--resume", b.to_str().unwrap()]));
+    assert_status(&o, 0);
+    assert!(stderr(&o).contains("resuming from"), "{}", stderr(&o));
+    assert_same_results(&a, &b);
+    killed();
+    // A changed value in the scene file is named.
+    let edited = std::fs::read_to_string(&scene).unwrap().replacen("density = 2070.0", "density = 2100.0", 1);
+    std::fs::write(&copy, edited).unwrap();
     let o = output(run_command(&copy, &overrides, &["--resume", b.to_str().unwrap()]));
     assert_status(&o, 2);
-    assert!(stderr(&o).contains("the checkpoint was written for scene"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`materials.concrete.parameters.density`: 2070.0 → 2100.0"), "{}", stderr(&o));
     // Another format version.
+    let newest = b.join("checkpoints").join(checkpoints(&b).pop().unwrap());
     let mut future = std::fs::read(&newest).unwrap();
-    future[18] = 4;
+    future[18] = FORMAT_VERSION as u8 + 1;
     std::fs::write(&newest, &future).unwrap();
     let e = resume(&overrides, &b);
-    assert!(e.contains("ckpt_000022.bin: checkpoint format version 4; this strata reads version 3 only"), "{e}");
-    // An older one (before the cut log and the structure's failure were saved).
-    future[18] = 2;
+    let reads = format!("this strata reads version {FORMAT_VERSION} only");
+    assert!(e.contains(&format!("checkpoint format version {}; {reads}", FORMAT_VERSION + 1)), "{e}");
+    // An older one.
+    future[18] = FORMAT_VERSION as u8 - 1;
     std::fs::write(&newest, future).unwrap();
     let e = resume(&overrides, &b);
-    assert!(e.contains("version 2; this strata reads version 3 only (an older strata wrote it"), "{e}");
+    assert!(e.contains(&format!("version {}; {reads} (an older strata wrote it", FORMAT_VERSION - 1)), "{e}");
     // Every checkpoint damaged.
     for name in checkpoints(&b) {
         std::fs::write(b.join("checkpoints").join(&name), b"strata-checkpoint\n").unwrap();
@@ -390,7 +467,7 @@ fn simulation(path: &Path, overrides: &[String]) -> Simulation {
 fn state_bytes(mut state: SimulationState) -> Vec<u8> {
     state.phase_times = PhaseTimes::default();
     state.counters.pattern_builds = 0;
-    let scene = SceneIdentity::new("scene.toml", b"", &[]);
+    let scene = SceneIdentity::new("scene.toml", &Default::default(), &[]);
     encode_checkpoint(&Checkpoint { scene, step_size: 0.1, output: OutputState::default(), state })
 }
 

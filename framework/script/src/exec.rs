@@ -76,6 +76,7 @@ fn execute(base: &Path, spec: &RunSpec, dir: &Path, registry: &(dyn Fn() -> Regi
         Ok(()) => Ok(()),
         Err(RunError::Step(f)) => Err(format!("the run stopped at t = {:e} s: {f}", sim.time)),
         Err(RunError::Observer(e)) => Err(format!("writing output: {e}")),
+        Err(e @ RunError::Interrupted(_)) => Err(e.to_string()),
     }
 }
 

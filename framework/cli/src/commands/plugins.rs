@@ -8,7 +8,7 @@ use strata::plugin::Registry;
 /// `name`.
 pub fn plugins(name: Option<&str>, libraries: &[PathBuf], mut registry: Registry) -> Result<(), Failure> {
     for library in libraries {
-        registry.load_library(library).map_err(|message| Failure { status: 2, message })?;
+        registry.load_library(library).map_err(|message| Failure { status: crate::exit::INVALID_INPUT, message })?;
     }
     let Some(name) = name else {
         println!("{:<14} {:<22} {:<16} description", "kind", "name", "group");
@@ -22,7 +22,7 @@ pub fn plugins(name: Option<&str>, libraries: &[PathBuf], mut registry: Registry
     if matches.is_empty() {
         let names: Vec<&str> = registry.list().map(|(_, i)| i.name).collect();
         return Err(Failure {
-            status: 2,
+            status: crate::exit::INVALID_INPUT,
             message: format!("no plugin named `{name}`; available: {}", names.join(", ")),
         });
     }

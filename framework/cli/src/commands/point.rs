@@ -40,7 +40,7 @@ pub struct PointArgs {
 const PATHS: &str = "uniaxial, simple_shear, pure_shear, hold, cyclic, csv:FILE";
 
 fn invalid(message: String) -> Failure {
-    Failure { status: 2, message }
+    Failure { status: crate::exit::INVALID_INPUT, message }
 }
 
 /// Builds the path from the options, rejecting missing and extra ones.
@@ -105,11 +105,15 @@ fn build_path(a: &PointArgs) -> Result<(PointPath, f64, usize), Failure> {
 pub fn point(a: &PointArgs, mut registry: Registry) -> Result<(), Failure> {
     let (path, duration, steps) = build_path(a)?;
     let (spec, model) = load_material_with_libraries(&a.material, &mut registry).map_err(|e| invalid(e.to_string()))?;
-    let records = drive(&*model, &path, duration, steps)
-        .map_err(|e| Failure { status: 1, message: format!("{} on `--path {}`: {e}", spec.law, path.name()) })?;
+    let records = drive(&*model, &path, duration, steps).map_err(|e| Failure {
+        status: crate::exit::RUN_STOPPED,
+        message: format!("{} on `--path {}`: {e}", spec.law, path.name()),
+    })?;
     let fields = model.new_block(0).state_fields();
-    write_csv(&records, fields, &a.out)
-        .map_err(|e| Failure { status: 1, message: format!("writing {}: {e}", a.out.display()) })?;
+    write_csv(&records, fields, &a.out).map_err(|e| Failure {
+        status: crate::exit::RUN_STOPPED,
+        message: format!("writing {}: {e}", a.out.display()),
+    })?;
     let last = records.last().expect("a drive records at least two times");
     println!(
         "{} on {}: {} step{} to t = {:e} s, final von Mises stress {:e} Pa; wrote {}",

@@ -13,14 +13,20 @@ pub fn study(
     plot: Option<String>,
     registry: impl Fn() -> Registry + Sync,
 ) -> Result<(), Failure> {
-    let plot = plot.map(|p| parse_plot(&p)).transpose().map_err(|message| Failure { status: 2, message })?;
+    let plot = plot
+        .map(|p| parse_plot(&p))
+        .transpose()
+        .map_err(|message| Failure { status: crate::exit::INVALID_INPUT, message })?;
     let out = out.unwrap_or_else(|| default_out(&script));
     let file = script.display().to_string();
     let options = StudyOptions { script, jobs, out, plot };
     let report = run_study(&options, registry).map_err(|e| {
         // Every invalid-input message names the script: those about its runs name the base scene.
-        let message =
-            if e.status == 2 && !e.message.starts_with(&file) { format!("{file}: {}", e.message) } else { e.message };
+        let message = if e.status == crate::exit::INVALID_INPUT && !e.message.starts_with(&file) {
+            format!("{file}: {}", e.message)
+        } else {
+            e.message
+        };
         Failure { status: e.status, message }
     })?;
     eprintln!(

@@ -1,6 +1,7 @@
 //! The time loop: steps from `t = 0` (or a restored state) to the end time, recovering the step
 //! size after cuts, hands every accepted step to an [`Observer`] (output writers, progress
-//! display) and asks it for checkpoints when a [`CheckpointPolicy`] says one is due.
+//! display), asks it for checkpoints when a [`CheckpointPolicy`] says one is due, and stops
+//! after an accepted step when the observer asks it to (an interrupt, e.g. Ctrl-C).
 
 use super::simulation::Simulation;
 use super::step::{StepFailure, StepFailureKind, StepReport};
@@ -35,6 +36,17 @@ pub trait Observer {
     fn checkpoint(&mut self, _sim: &Simulation, _next_dt: f64) -> Result<(), String> {
         Ok(())
     }
+    /// Polled after every accepted step but the last: `true` stops the run there, with
+    /// [`Observer::interrupted`] and [`RunError::Interrupted`].
+    fn stop_requested(&self) -> bool {
+        false
+    }
+    /// Instead of [`Observer::finished`] when the run stops because [`Observer::stop_requested`]
+    /// said so, after the accepted step of `sim`; `next_dt` as for [`Observer::checkpoint`] (a
+    /// writer saves a checkpoint here, so that the run can be resumed).
+    fn interrupted(&mut self, _sim: &Simulation, _next_dt: f64) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// Observers that do nothing.
@@ -47,6 +59,9 @@ pub enum RunError {
     Step(StepFailure),
     /// An observer failed (e.g. output could not be written).
     Observer(String),
+    /// The observer asked the run to stop ([`Observer::stop_requested`]) after the accepted step
+    /// that reached this time, s.
+    Interrupted(f64),
 }
 
 impl std::fmt::Display for RunError {
@@ -54,6 +69,7 @@ impl std::fmt::Display for RunError {
         match self {
             Self::Step(s) => write!(f, "{s}"),
             Self::Observer(o) => write!(f, "output: {o}"),
+            Self::Interrupted(t) => write!(f, "interrupted at t = {t:e} s"),
         }
     }
 }
@@ -101,7 +117,9 @@ pub fn run(sim: &mut Simulation, control: RunControl, observer: &mut dyn Observe
 
 /// Runs `sim` from its current time to `control.end_time`, starting with `options.step_size`,
 /// and asks `observer` for a checkpoint after every accepted step (but the last) for which
-/// `options.checkpoints` says one is due.
+/// `options.checkpoints` says one is due. After every accepted step but the last, a
+/// [`Observer::stop_requested`] ends the run with [`Observer::interrupted`] and
+/// [`RunError::Interrupted`].
 ///
 /// With element activation, a failure of the structure ends the run normally (`Ok`, with
 /// [`Simulation::failure`] set) when the scene asks to stop at failures. A step that finds no
@@ -136,7 +154,14 @@ pub fn run_with(
                 if sim.stops_on_failure() {
                     return observer.finished(sim, None).map_err(RunError::Observer);
                 }
-                if sim.time < control.end_time - eps && options.checkpoints.due(sim.step, last_checkpoint.elapsed()) {
+                if sim.time >= control.end_time - eps {
+                    continue;
+                }
+                if observer.stop_requested() {
+                    observer.interrupted(sim, h).map_err(RunError::Observer)?;
+                    return Err(RunError::Interrupted(sim.time));
+                }
+                if options.checkpoints.due(sim.step, last_checkpoint.elapsed()) {
                     observer.checkpoint(sim, h).map_err(RunError::Observer)?;
                     last_checkpoint = Instant::now();
                 }

@@ -24,6 +24,7 @@
 //! [`KEPT_CHECKPOINTS`] of them.
 
 use super::atomic::write_atomic;
+use super::scene_identity::{FNV_OFFSET, SceneIdentity, fnv1a};
 use crate::engine::{
     BlockState, CutRecord, EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, LoadState, Phase, PhaseTimes,
     RunCounters, SimulationState, StructureState,
@@ -37,8 +38,9 @@ use std::path::{Path, PathBuf};
 
 /// Version of the checkpoint format this build writes and reads.
 /// Version 3 added the cut log, the failure of the printed structure and the structure monitor's
-/// state; files of older versions are refused (their runs cannot continue with those unknown).
-pub const FORMAT_VERSION: u32 = 3;
+/// state; version 4 identifies the scene by its values ([`SceneIdentity`]) instead of its text.
+/// Files of older versions are refused.
+pub const FORMAT_VERSION: u32 = 4;
 
 /// The first bytes of every checkpoint file.
 const MAGIC: &[u8; 18] = b"strata-checkpoint\n";
@@ -49,46 +51,6 @@ const HEADER_LEN: usize = MAGIC.len() + 4 + 8 + 8;
 /// How many checkpoint files a directory keeps (the newest ones): the last may be damaged (a disk
 /// full, a crash of the file system), the one before is then still there.
 const KEPT_CHECKPOINTS: usize = 2;
-
-/// FNV-1a, 64 bits: a stable hash of the scene text and of checkpoint payloads (any change of a
-/// single byte changes it).
-fn fnv1a(bytes: impl IntoIterator<Item = u8>, mut hash: u64) -> u64 {
-    for b in bytes {
-        hash = (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    hash
-}
-
-/// Initial value of [`fnv1a`].
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-
-/// Which scene a checkpoint belongs to: a resumed run must use the same scene file text and the
-/// same `--set` overrides.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SceneIdentity {
-    /// The scene file as given on the command line (for messages).
-    pub scene: String,
-    /// The `--set` overrides, in order.
-    pub overrides: Vec<String>,
-    /// FNV-1a 64 of the scene file's bytes, then, for each override, a NUL byte and its text.
-    pub hash: u64,
-}
-
-impl SceneIdentity {
-    /// The identity of scene file `scene` with contents `text` and `overrides`.
-    pub fn new(scene: &str, text: &[u8], overrides: &[String]) -> Self {
-        let hash = overrides
-            .iter()
-            .fold(fnv1a(text.iter().copied(), FNV_OFFSET), |h, o| fnv1a(std::iter::once(0).chain(o.bytes()), h));
-        Self { scene: scene.to_string(), overrides: overrides.to_vec(), hash }
-    }
-
-    /// `scene` (with `--set` overrides), hash `0x…`: for messages.
-    pub fn describe(&self) -> String {
-        let sets: String = self.overrides.iter().map(|o| format!(" --set {o}")).collect();
-        format!("`{}`{sets} (hash {:#018x})", self.scene, self.hash)
-    }
-}
 
 /// The output writer's state at a checkpoint, so that a resumed run continues its files.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -200,8 +162,8 @@ pub fn clear_checkpoints(dir: &Path, after: Option<usize>) -> io::Result<()> {
 pub fn load_latest_checkpoint(dir: &Path) -> Result<LoadedCheckpoint, String> {
     if !dir.is_dir() {
         return Err(format!(
-            "{}: no checkpoint directory (checkpoints are written with output.checkpoint_every or \
-             output.checkpoint_minutes)",
+            "{}: no checkpoint directory (checkpoints are written every output.checkpoint_minutes, 10 by \
+             default, and every output.checkpoint_every steps)",
             dir.display()
         ));
     }
@@ -242,6 +204,7 @@ pub fn encode_checkpoint(checkpoint: &Checkpoint) -> Vec<u8> {
     w.str(&scene.scene);
     w.len(scene.overrides.len());
     scene.overrides.iter().for_each(|o| w.str(o));
+    w.str(&scene.values);
     w.u64(scene.hash);
     w.f64(*step_size);
     write_output(&mut w, output);
@@ -268,8 +231,8 @@ pub fn decode_checkpoint(bytes: &[u8]) -> Result<Checkpoint, String> {
 /// Why a checkpoint of format version `found` cannot be read.
 fn version_message(found: u32) -> String {
     let hint = if found < FORMAT_VERSION {
-        " (an older strata wrote it; version 3 added the cut log and the structure's failure, which a resumed \
-         run needs: run the scene again from the start)"
+        " (an older strata wrote it; version 4 identifies the scene by its values, version 3 added the cut \
+         log and the structure's failure, which a resumed run needs: run the scene again from the start)"
     } else {
         ""
     };
@@ -305,6 +268,7 @@ fn decode(bytes: &[u8]) -> Result<Checkpoint, Error> {
             let n = r.len(8)?;
             (0..n).map(|_| r.str()).collect::<Result<_, _>>()?
         },
+        values: r.str()?,
         hash: r.u64()?,
     };
     let step_size = r.f64()?;
@@ -855,7 +819,11 @@ mod tests {
             mesh,
         };
         Checkpoint {
-            scene: SceneIdentity::new("scene.toml", b"[mesh]\n", &["time.dt=0.1".into()]),
+            scene: SceneIdentity::new(
+                "scene.toml",
+                &toml::from_str("[mesh]\nsize = [1.0, 2.0]\n").unwrap(),
+                &["time.dt=0.1".into()],
+            ),
             step_size: 0.05,
             output: OutputState {
                 pvd: vec![(0.0, "steps/step_00000.vtu".into()), (0.1 + 0.2, "steps/step_00007.vtu".into())],

@@ -2,7 +2,8 @@
 //! `history.csv`, `summary.json` and, when the time loop asks, `checkpoints/ckpt_NNNNNN.bin`; and
 //! that continues such a directory when a run resumes from a checkpoint.
 
-use super::checkpoint::{Checkpoint, OutputState, SceneIdentity, clear_checkpoints, write_checkpoint};
+use super::checkpoint::{Checkpoint, OutputState, clear_checkpoints, write_checkpoint};
+use super::scene_identity::SceneIdentity;
 use super::{
     History, HistoryLayout, PvdSeries, VtuData, VtuField, VtuMesh, step_fields, summarize, write_atomic, write_vtu,
 };
@@ -104,10 +105,15 @@ impl RunWriter {
         Ok(())
     }
 
-    fn write_summary(&self, sim: &Simulation, failure: Option<String>) -> Result<(), String> {
+    /// Writes `summary.json`; `interrupted`: with status `interrupted` (the run was stopped on
+    /// request after an accepted step and can be resumed).
+    fn write_summary(&self, sim: &Simulation, failure: Option<String>, interrupted: bool) -> Result<(), String> {
         let mut summary =
             summarize(sim, self.wall_seconds(), self.output_seconds, self.effects, &self.plugins, failure);
         summary.linear_solver = self.solver_stats(sim);
+        if interrupted {
+            summary.status = "interrupted".into();
+        }
         let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
         let path = self.dir.join("summary.json");
         write_atomic(&path, json.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
@@ -209,7 +215,15 @@ impl Observer for RunWriter {
             self.write_step(sim)?;
         }
         self.output_seconds += start.elapsed().as_secs_f64();
-        self.write_summary(sim, failure.map(ToString::to_string))
+        self.write_summary(sim, failure.map(ToString::to_string), false)
+    }
+    /// Writes a checkpoint (when checkpoints are on) and `summary.json` with status
+    /// `interrupted`; no VTU, so that a resumed run ends with the files of an uninterrupted one.
+    fn interrupted(&mut self, sim: &Simulation, next_dt: f64) -> Result<(), String> {
+        if self.scene.is_some() {
+            self.checkpoint(sim, next_dt)?;
+        }
+        self.write_summary(sim, None, true)
     }
     /// Writes `checkpoints/ckpt_NNNNNN.bin` (keeping the newest two); its time counts as output.
     fn checkpoint(&mut self, sim: &Simulation, next_dt: f64) -> Result<(), String> {

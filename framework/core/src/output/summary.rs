@@ -9,7 +9,8 @@ use std::collections::BTreeMap;
 /// The run summary.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
-    /// `completed` or `failed`.
+    /// `completed`, `failed`, or `interrupted` (stopped on request, e.g. Ctrl-C, after an accepted
+    /// step; resumable from its checkpoint).
     pub status: String,
     /// Diagnosis when the run failed.
     pub failure: Option<String>,

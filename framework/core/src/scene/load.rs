@@ -36,6 +36,23 @@ pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError
     parse_scene(&text, &file, overrides)
 }
 
+/// The table of a scene file after the `--set` overrides: the values [`load_scene`] reads (a
+/// checkpoint identifies its scene by them, `output::SceneIdentity`).
+pub fn load_scene_table(path: &Path, overrides: &[String]) -> Result<toml::Table, SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, format!("cannot read: {e}")))?;
+    scene_table(&text, &file, overrides)
+}
+
+/// The table of scene text `text` of `file` after `overrides`.
+fn scene_table(text: &str, file: &str, overrides: &[String]) -> Result<toml::Table, SceneError> {
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| SceneError::new(file, e.to_string()))?;
+    for o in overrides {
+        apply_override(&mut table, o).map_err(|m| SceneError::new(format!("--set {o}"), m))?;
+    }
+    Ok(table)
+}
+
 /// Parses scene text. Without overrides, errors carry the line and column of the offending
 /// key; with overrides, the document is edited as a table first and errors carry the key path.
 pub fn parse_scene(text: &str, file: &str, overrides: &[String]) -> Result<Scene, SceneError> {
@@ -43,10 +60,7 @@ pub fn parse_scene(text: &str, file: &str, overrides: &[String]) -> Result<Scene
         let de = toml::Deserializer::parse(text).map_err(|e| SceneError::new(file, e.to_string()))?;
         return serde_path_to_error::deserialize(de).map_err(|e| describe(file, &e));
     }
-    let mut table: toml::Table = toml::from_str(text).map_err(|e| SceneError::new(file, e.to_string()))?;
-    for o in overrides {
-        apply_override(&mut table, o).map_err(|m| SceneError::new(format!("--set {o}"), m))?;
-    }
+    let table = scene_table(text, file, overrides)?;
     serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| describe(file, &e))
 }
 

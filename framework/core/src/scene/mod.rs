@@ -15,7 +15,7 @@ mod structure;
 pub(crate) use build::check_libraries_loaded;
 pub use build::{BuiltScene, Probe, ProbeQuantity, build, build_material, load_libraries};
 pub(crate) use load::describe;
-pub use load::{SceneError, load_scene, parse_scene, scene_dir};
+pub use load::{SceneError, load_scene, load_scene_table, parse_scene, scene_dir};
 pub use overrides::apply_override;
 pub use plan::plan;
 pub use schema::*;

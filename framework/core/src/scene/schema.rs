@@ -490,9 +490,28 @@ pub struct OutputSpec {
     /// `strata run` writes a checkpoint every this many steps (0: not by step count).
     #[serde(default)]
     pub checkpoint_every: usize,
-    /// `strata run` writes a checkpoint after this many wall-clock minutes (0: not by time).
+    /// `strata run` writes a checkpoint after this many wall-clock minutes (0: not by time);
+    /// unset: [`DEFAULT_CHECKPOINT_MINUTES`] (see [`OutputSpec::checkpoint_minutes`]).
     #[serde(default)]
-    pub checkpoint_minutes: f64,
+    pub checkpoint_minutes: Option<f64>,
+}
+
+/// Wall-clock minutes between checkpoints when a scene does not set `output.checkpoint_minutes`:
+/// a long run can always be resumed, and a short one (under 10 minutes) writes none.
+pub const DEFAULT_CHECKPOINT_MINUTES: f64 = 10.0;
+
+impl OutputSpec {
+    /// Wall-clock minutes between checkpoints: `output.checkpoint_minutes`, or
+    /// [`DEFAULT_CHECKPOINT_MINUTES`] when it is not set.
+    pub fn checkpoint_minutes(&self) -> f64 {
+        self.checkpoint_minutes.unwrap_or(DEFAULT_CHECKPOINT_MINUTES)
+    }
+
+    /// Whether the scene itself asks for checkpoints (`checkpoint_every` or `checkpoint_minutes`
+    /// set and not 0), as opposed to the default.
+    pub fn checkpoints_requested(&self) -> bool {
+        self.checkpoint_every > 0 || self.checkpoint_minutes.is_some_and(|m| m != 0.0)
+    }
 }
 
 fn default_every() -> usize {
@@ -501,7 +520,7 @@ fn default_every() -> usize {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { every: 1, checkpoint_every: 0, checkpoint_minutes: 0.0 }
+        Self { every: 1, checkpoint_every: 0, checkpoint_minutes: None }
     }
 }
 
