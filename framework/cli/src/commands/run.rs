@@ -156,7 +156,7 @@ pub fn run(
             policy = CheckpointPolicy::default();
         }
     }
-    let mut observer = CliObserver { writer, progress: Progress::new(control.end_time) };
+    let mut observer = CliObserver { writer, progress: Progress::new(sim.time, control.end_time) };
     eprintln!("strata: {} → {}", path.display(), dir.display());
     match run_with(&mut sim, control, RunOptions { checkpoints: policy, step_size }, &mut observer) {
         Ok(()) => {
