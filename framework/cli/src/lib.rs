@@ -53,6 +53,9 @@ enum Command {
         /// Override a scene value by its dotted key path, e.g. --set time.dt=0.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Build and run a mesh even when its estimated memory exceeds this machine's.
+        #[arg(long)]
+        no_size_limit: bool,
     },
     /// Validate a scene without running it and print the plan.
     Check {
@@ -61,6 +64,9 @@ enum Command {
         /// Override a scene value by its dotted key path (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Build the mesh even when its estimated memory exceeds this machine's.
+        #[arg(long)]
+        no_size_limit: bool,
     },
     /// List the plugins, or print one plugin's parameter table.
     Plugins {
@@ -113,10 +119,12 @@ pub fn default_registry() -> Registry {
 pub fn main_with(registry: impl Fn() -> Registry + Sync) -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scene, out, resume, overrides } => {
-            commands::run::run(&scene, out, resume, &overrides, registry())
+        Command::Run { scene, out, resume, overrides, no_size_limit } => {
+            commands::run::run(&scene, out, resume, &overrides, registry(), no_size_limit)
         }
-        Command::Check { scene, overrides } => commands::check::check(&scene, &overrides, registry()),
+        Command::Check { scene, overrides, no_size_limit } => {
+            commands::check::check(&scene, &overrides, registry(), no_size_limit)
+        }
         Command::Plugins { name, libraries } => commands::plugins::plugins(name.as_deref(), &libraries, registry()),
         Command::Point(args) => commands::point::point(&args, registry()),
         Command::Study { script, jobs, out, plot } => commands::study::study(script, jobs, out, plot, &registry),

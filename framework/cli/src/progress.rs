@@ -91,7 +91,7 @@ fn fraction(time: f64, start: f64, end: f64) -> f64 {
 /// `elapsed · (end − time) / (time − start)`; `None` before any simulated time has passed.
 fn eta(time: f64, start: f64, end: f64, elapsed: Duration) -> Option<Duration> {
     let done = time - start;
-    if !(done > 0.0) {
+    if done.is_nan() || done <= 0.0 {
         return None;
     }
     Duration::try_from_secs_f64(elapsed.as_secs_f64() * ((end - time).max(0.0) / done)).ok()

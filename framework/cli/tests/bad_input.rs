@@ -138,8 +138,11 @@ const CASES: &[Case] = &[
     scene("scene_negative_dt.toml", "scene_negative_dt.toml", "`time.dt` = -0.5", "must be in (0, time.end = 1]"),
     // Non-finite mesh origin (was accepted by `check`, and `run` failed on a NaN cell).
     scene("scene_nan_origin.toml", "scene_nan_origin.toml", "`mesh.origin`", "every coordinate must be finite"),
-    // A mesh too large to allocate (was an out-of-memory abort, status 134).
-    scene("scene_huge_mesh.toml", "scene_huge_mesh.toml", "`mesh.divisions`", "at most 1e8 are allowed"),
+    // The 2D remesher on a 3D mesh (passed `check` and failed at step 2 with status 1).
+    scene("scene_pfem_2d_on_3d.toml", "scene_pfem_2d_on_3d.toml", "`remeshing.plugin`", "remeshes 2D meshes only"),
+    // A mesh too large to allocate (was an out-of-memory abort, status 134): refused from its
+    // size estimate before it is built (with --no-size-limit: at most 1e8 cells are allowed).
+    scene("scene_huge_mesh.toml", "scene_huge_mesh.toml", "`mesh`: about 2.000e12 cells", "--no-size-limit"),
     // Decreasing aging factor, parametric: `linear_moduli` with a negative rate.
     scene(
         "scene_decreasing_aging_rate.toml",

@@ -336,3 +336,61 @@ dt = 0.5
     assert!(err.contains("missing.msh"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A `--set` under a material the scene does not have names the scene's materials and the
+/// closest one (it said "missing field `law`").
+#[test]
+fn a_mistyped_material_name_is_named_with_a_suggestion() {
+    let scene = example_scene();
+    let o = strata([
+        "check".as_ref(),
+        scene.as_os_str(),
+        "--set".as_ref(),
+        "materials.concret.parameters.shear_modulus=3e4".as_ref(),
+    ]);
+    assert_status(&o, 2);
+    assert!(
+        stderr(&o).contains(
+            "--set materials.concret.parameters.shear_modulus=3e4: the scene has no material `concret` (its materials: \
+             concrete); did you mean `concrete`?"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// A mesh too large for the machine is refused from its estimate before it is built (it took
+/// 5–8 GB and minutes), unless `--no-size-limit`; `check` prints the estimate.
+#[test]
+fn a_mesh_too_large_for_the_machine_is_refused_before_it_is_built() {
+    let scene = example_scene();
+    let started = std::time::Instant::now();
+    let o = strata(["check".as_ref(), scene.as_os_str(), "--set".as_ref(), "mesh.divisions=[400,100,400]".as_ref()]);
+    assert_status(&o, 2);
+    let e = stderr(&o);
+    assert!(e.contains("`mesh`: about 9.600e7 cells, which need about") && e.contains("--no-size-limit"), "{e}");
+    assert!(started.elapsed() < std::time::Duration::from_secs(10), "took {:?}", started.elapsed());
+    let o = strata(["check".as_ref(), scene.as_os_str()]);
+    assert_status(&o, 0);
+    assert!(stdout(&o).contains("size estimate: about 1.536e3 cells, about 0.04 GB to run"), "{}", stdout(&o));
+}
+
+/// Plausibility warnings are printed by `check` (and `run`) and do not stop it.
+#[test]
+fn check_prints_plausibility_warnings() {
+    let scene = example_scene();
+    let o = strata([
+        "check".as_ref(),
+        scene.as_os_str(),
+        "--set".as_ref(),
+        "materials.concrete.parameters.shear_modulus=30.04".as_ref(),
+    ]);
+    assert_status(&o, 0);
+    assert!(
+        stderr(&o).contains(
+            "scene.toml: `materials.concrete.parameters.shear_modulus`: G = 3.004e1 Pa gives a self-weight strain"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}

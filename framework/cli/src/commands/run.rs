@@ -77,6 +77,7 @@ pub fn run(
     resume: Option<PathBuf>,
     overrides: &[String],
     registry: Registry,
+    allow_large: bool,
 ) -> Result<(), Failure> {
     if let Some(dir) = &resume
         && !dir.is_dir()
@@ -97,7 +98,7 @@ pub fn run(
         return Ok(());
     }
     crate::interrupt::install();
-    let built = super::build_scene(path, overrides, registry)?;
+    let (built, _) = super::build_scene(path, overrides, registry, allow_large)?;
     let output = load_scene(path, overrides).map_err(|e| invalid(e.to_string()))?.output;
     let mut policy = CheckpointPolicy::new(output.checkpoint_every, output.checkpoint_minutes())
         .map_err(|e| invalid(format!("{}: output.checkpoint_minutes {e}", path.display())))?;

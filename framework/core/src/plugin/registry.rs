@@ -180,6 +180,11 @@ impl Params {
     pub fn number(&self, name: &str) -> f64 {
         self.numbers.get(name).copied().unwrap_or_else(|| panic!("parameter `{name}` is not in the schema"))
     }
+    /// A numeric parameter, `None` when the schema has no such parameter (for checks that apply
+    /// to any law having, e.g., a `density`).
+    pub fn get_number(&self, name: &str) -> Option<f64> {
+        self.numbers.get(name).copied()
+    }
     /// A word parameter (validated against the schema, so present).
     pub fn word(&self, name: &str) -> &str {
         self.words.get(name).map(String::as_str).unwrap_or_else(|| panic!("parameter `{name}` is not in the schema"))

@@ -50,4 +50,9 @@ pub trait Remesher: Send + Sync {
     /// behaviour depends on its history (e.g. the alpha shape on the first remesh only) sets it
     /// here. The default does nothing.
     fn resume(&mut self, _remeshes: usize) {}
+    /// The mesh dimensions it remeshes (checked against the scene's mesh before a run). The
+    /// default: 2 and 3.
+    fn dimensions(&self) -> &'static [usize] {
+        &[2, 3]
+    }
 }

@@ -77,11 +77,7 @@ impl NozzlePath {
         if !(spacing.is_finite() && spacing > 0.0) {
             return Err(format!("station spacing = {spacing} m, expected a finite spacing > 0"));
         }
-        let total: f64 = (0..self.segment_count())
-            .map(|i| self.piece(i).0)
-            .filter(Segment::is_motion)
-            .map(|s| intervals(&s, spacing))
-            .sum();
+        let total = self.station_intervals(spacing);
         if total > MAX_STATIONS as f64 {
             return Err(format!(
                 "station spacing = {spacing} m gives {total} stations on a path of length {} m, \
@@ -90,6 +86,17 @@ impl NozzlePath {
             ));
         }
         self.layers().iter().map(|span| self.layer_stations(span.index, spacing)).collect()
+    }
+
+    /// The number of station intervals [`NozzlePath::stations`] makes at `spacing` (> 0), over
+    /// all layers, counted without making them (a mesh size estimate: one prism per section
+    /// triangle and interval).
+    pub fn station_intervals(&self, spacing: f64) -> f64 {
+        (0..self.segment_count())
+            .map(|i| self.piece(i).0)
+            .filter(Segment::is_motion)
+            .map(|s| intervals(&s, spacing))
+            .sum()
     }
 
     fn layer_stations(&self, layer: usize, spacing: f64) -> Result<LayerStations, String> {

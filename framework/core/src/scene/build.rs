@@ -281,7 +281,15 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
                 registry.get(PluginKind::Remesher, &p.plugin).map_err(|e| err(format!("`remeshing.plugin`: {e}")))?;
             let params = info.validate(Some(&p.parameters), "remeshing.parameters").map_err(err)?;
             plugin_names.push(("remesher".into(), p.plugin.clone()));
-            Some(registry.remesher(&p.plugin, &params).map_err(err)?)
+            let remesher = registry.remesher(&p.plugin, &params).map_err(err)?;
+            if !remesher.dimensions().contains(&dim) {
+                return Err(err(format!(
+                    "`remeshing.plugin` = \"{}\" remeshes {}D meshes only; this scene's mesh is {dim}D",
+                    p.plugin,
+                    remesher.dimensions().iter().map(ToString::to_string).collect::<Vec<_>>().join("D and ")
+                )));
+            }
+            Some(remesher)
         }
     };
     let tying = match (fx.tying, &scene.tying) {

@@ -44,10 +44,26 @@ pub fn load_scene_table(path: &Path, overrides: &[String]) -> Result<toml::Table
     scene_table(&text, &file, overrides)
 }
 
-/// The table of scene text `text` of `file` after `overrides`.
+/// The table of scene text `text` of `file` after `overrides`. An override under
+/// `materials.NAME` where the scene has no material `NAME` is an error naming the scene's
+/// materials (a typo would otherwise create a material without a `law`).
 fn scene_table(text: &str, file: &str, overrides: &[String]) -> Result<toml::Table, SceneError> {
     let mut table: toml::Table = toml::from_str(text).map_err(|e| SceneError::new(file, e.to_string()))?;
+    let materials: Vec<String> =
+        table.get("materials").and_then(toml::Value::as_table).map_or_else(Vec::new, |m| m.keys().cloned().collect());
     for o in overrides {
+        if let Some(name) = o.strip_prefix("materials.").and_then(|rest| rest.split(['.', '=']).next())
+            && !materials.iter().any(|m| m == name)
+        {
+            let known = if materials.is_empty() { "none".to_string() } else { materials.join(", ") };
+            return Err(SceneError::new(
+                format!("--set {o}"),
+                format!(
+                    "the scene has no material `{name}` (its materials: {known}){}",
+                    super::suggest::did_you_mean(name, materials.iter().map(String::as_str))
+                ),
+            ));
+        }
         apply_override(&mut table, o).map_err(|m| SceneError::new(format!("--set {o}"), m))?;
     }
     Ok(table)

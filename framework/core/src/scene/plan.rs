@@ -3,6 +3,12 @@
 use super::build::BuiltScene;
 use std::fmt::Write;
 
+/// `x` as plain decimals when `1e-3 <= |x| < 1e6` (or 0), in scientific notation otherwise (so
+/// that `1e-300` is not printed with 300 digits).
+fn number(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) { format!("{x}") } else { format!("{x:e}") }
+}
+
 /// Human-readable plan printed by `strata check`.
 pub fn plan(built: &BuiltScene) -> String {
     let mesh = &built.model.mesh;
@@ -40,9 +46,9 @@ pub fn plan(built: &BuiltScene) -> String {
     let _ = writeln!(
         s,
         "time: 0 → {} s, dt = {} s ({} steps nominal)",
-        built.control.end_time,
-        built.control.dt,
-        (built.control.end_time / built.control.dt).ceil()
+        number(built.control.end_time),
+        number(built.control.dt),
+        number((built.control.end_time / built.control.dt).ceil())
     );
     let _ = writeln!(s, "materials:");
     for (role, law) in built.plugin_names.iter().filter(|(r, _)| r.starts_with("material")) {
@@ -146,4 +152,18 @@ pub fn plan(built: &BuiltScene) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::number;
+
+    #[test]
+    fn numbers_are_printed_sanely() {
+        assert_eq!(number(1e-300), "1e-300");
+        assert_eq!(number(1e300), "1e300");
+        assert_eq!(number(0.1), "0.1");
+        assert_eq!(number(3051.0), "3051");
+        assert_eq!(number(0.0), "0");
+    }
 }

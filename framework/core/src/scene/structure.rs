@@ -31,7 +31,7 @@ fn positive(value: Option<f64>, key: &str, unit: &str) -> Result<f64, String> {
 /// The layer cross-section: `rectangle` (`width`, `height`, `divisions` = [across, up]) or a CSV
 /// polygon file (columns `w, z`) relative to the scene directory, whose height must be `height`
 /// and whose width, if `width` is given, must be `width`.
-fn section(spec: &SweepSpec, dir: &Path) -> Result<Section, String> {
+pub(super) fn section(spec: &SweepSpec, dir: &Path) -> Result<Section, String> {
     if spec.section == "rectangle" {
         let width = positive(spec.width, "width", "m")?;
         let [across, up] = spec.divisions.unwrap_or([2, 1]);
@@ -61,7 +61,7 @@ fn section(spec: &SweepSpec, dir: &Path) -> Result<Section, String> {
 /// The nozzle path of the first layer: a built-in shape (`straight` along +x of `length`,
 /// `circle` of `radius`, `rounded_rectangle` of `size` = [x, y] and corner `radius`) at
 /// `speed`, starting at `origin`; or, for a `.rhai` file, the path its script builds (all layers).
-fn nozzle_path(spec: &SweepSpec, dir: &Path, registry: &Registry) -> Result<NozzlePath, String> {
+pub(super) fn nozzle_path(spec: &SweepSpec, dir: &Path, registry: &Registry) -> Result<NozzlePath, String> {
     let o = spec.origin.unwrap_or([0.0; 3]);
     if o.iter().any(|x| !x.is_finite()) {
         return Err(format!("`mesh.sweep.origin` = {o:?}: coordinates must be finite (m)"));

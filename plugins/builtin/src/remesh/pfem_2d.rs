@@ -271,6 +271,10 @@ impl Remesher for Pfem2d {
             || (s.min_quality > 0.0 && min_quality < s.min_quality)
     }
 
+    fn dimensions(&self) -> &'static [usize] {
+        &[2]
+    }
+
     fn remesh(&mut self, mesh: &Mesh) -> Result<Remeshed, String> {
         if mesh.dim != 2 {
             return Err(format!("pfem_2d remeshes 2D meshes; this mesh is {}D", mesh.dim));
