@@ -81,9 +81,12 @@ pub(crate) fn limited_engine() -> Engine {
 }
 
 /// An engine with the sandbox limits, `eval` and modules disabled, `print`/`debug` to stderr and
-/// the study helpers registered.
+/// the study helpers registered; reading a property a map does not have is an error ("Property
+/// not found: NAME") instead of `()`, so that a mistyped metric or probe name is named where it
+/// is used.
 fn sandboxed_engine(file: &str, deadline: Arc<Mutex<Instant>>) -> Engine {
     let mut engine = limited_engine();
+    engine.set_fail_on_invalid_map_property(true);
     engine.on_progress(move |ops| {
         if ops.is_multiple_of(4096) && Instant::now() > *deadline.lock().unwrap_or_else(|e| e.into_inner()) {
             return Some(format!("wall-clock limit of {} s exceeded", WALL_CLOCK_LIMIT.as_secs()).into());

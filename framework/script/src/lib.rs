@@ -337,15 +337,46 @@ fn finish_row(row: &mut RunResult, host: &Host, has_metrics: bool, spec: &RunSpe
     if row.status != RunStatus::Completed || !has_metrics {
         return;
     }
-    let result = metrics_input(row, spec, base).and_then(|input| host.call1("metrics", input));
-    match result {
+    let input = match metrics_input(row, spec, base) {
+        Ok(input) => input,
+        Err(e) => {
+            row.error = Some(format!("metrics(): {e}"));
+            return;
+        }
+    };
+    let names = property_names(&input);
+    match host.call1("metrics", input) {
         Ok(value) => match value.read_lock::<Map>() {
             Some(m) => row.metrics = m.iter().map(|(k, v)| (k.to_string(), dynamic_to_json(v))).collect(),
             None if value.is_unit() => {}
             None => row.error = Some(format!("metrics() returned a {}, expected a map", value.type_name())),
         },
-        Err(e) => row.error = Some(format!("metrics(): {e}")),
+        Err(e) => row.error = Some(format!("metrics(): {e}{}", suggest_property(&e, &names))),
     }
+}
+
+/// The keys of the `metrics` argument and of its `probes` map (`probes.NAME`), for messages.
+fn property_names(input: &Dynamic) -> Vec<String> {
+    let Some(map) = input.read_lock::<Map>() else { return Vec::new() };
+    let mut names: Vec<String> = map.keys().map(|k| k.to_string()).collect();
+    if let Some(probes) = map.get("probes").and_then(|p| p.read_lock::<Map>()) {
+        names.extend(probes.keys().map(|k| format!("probes.{k}")));
+    }
+    names
+}
+
+/// For an error "Property not found: NAME": the probes of the run and the closest name of `names`.
+fn suggest_property(error: &str, names: &[String]) -> String {
+    let Some(rest) = error.split("Property not found: ").nth(1) else { return String::new() };
+    let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+    let probes: Vec<&str> = names.iter().filter_map(|n| n.strip_prefix("probes.")).collect();
+    let closest = strata::scene::suggest::closest(&name, names.iter().map(|n| n.rsplit('.').next().unwrap_or(n)))
+        .and_then(|short| names.iter().find(|n| n.rsplit('.').next() == Some(short)));
+    format!(
+        " (the run's probes: {}{})",
+        if probes.is_empty() { "none".to_string() } else { probes.join(", ") },
+        closest.map_or_else(String::new, |c| format!("; did you mean `{c}`?"))
+    )
 }
 
 /// The `summary` argument of `metrics`: every field of `summary.json`, plus `probes` (last value

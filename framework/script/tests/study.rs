@@ -276,6 +276,19 @@ fn script_errors_name_the_file_line_and_column() {
     assert_eq!((report.failed, report.metric_errors, report.exit_status()), (0, 1, 1));
     let error = report.runs[0].error.as_deref().unwrap();
     assert!(error.starts_with("metrics(): ") && error.contains("study.rhai:4:"), "{error}");
+
+    // A mistyped probe name is named, with the run's probes and the closest name (it said
+    // "Function not found: + ((), i64)").
+    let script = "let base = \"scene.toml\";\nlet runs = [#{ label: \"x\", set: #{} }];\nfn metrics(s) {\n  #{ v: s.probes.tpo * 1.0 }\n}\n";
+    let (_dir, options) = setup("metrics_typo", script);
+    let report = run_study(&options, builtin_registry).unwrap();
+    let error = report.runs[0].error.as_deref().unwrap();
+    assert!(
+        error.contains("study.rhai:4:")
+            && error.contains("Property not found: tpo")
+            && error.contains("(the run's probes: top; did you mean `probes.top`?)"),
+        "{error}"
+    );
 }
 
 #[test]
