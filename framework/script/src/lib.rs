@@ -59,7 +59,7 @@ impl StudyOptions {
 }
 
 /// Default output directory of a study: `out/<script stem>/`, or `out/<parent dir>/` for a
-/// script named `study.rhai` (`examples/02_wall_study/study.rhai` → `out/02_wall_study/`).
+/// script named `study.rhai` (`examples/04_wall_study/study.rhai` → `out/04_wall_study/`).
 pub fn default_out(script: &Path) -> PathBuf {
     strata::output::default_out_dir(script, "study")
 }

@@ -311,7 +311,7 @@ fn a_script_that_never_ends_is_stopped_by_the_limits() {
 
 #[test]
 fn the_example_study_is_valid() {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/02_wall_study/study.rhai");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/04_wall_study/study.rhai");
     let plan = plan_study(&script, builtin_registry).unwrap();
     assert_eq!(plan.runs.len(), 15);
     assert!(plan.has_metrics);

@@ -1,6 +1,6 @@
 // Settlement of the elastic wall of example 01 against its height H and its stiffness.
 // See README.md in this directory. Run with
-//   strata study examples/02_wall_study/study.rhai --plot settlement_mm:height
+//   strata study examples/04_wall_study/study.rhai --plot settlement_mm:height
 // Relative paths are relative to this file.
 let base = "../01_elastic_wall/scene.toml";
 
