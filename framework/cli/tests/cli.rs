@@ -266,6 +266,28 @@ fn run_writes_the_output_directory() {
     assert!(summary.contains("\"status\": \"completed\""), "{summary}");
     assert!(summary.contains("\"steps\": 2"), "{summary}");
     assert!(summary.contains("phase_seconds"), "{summary}");
+    let json: serde_json::Value = serde_json::from_str(&summary).expect("summary.json is JSON");
+    assert_eq!(json["scene"], example_scene().display().to_string());
+    assert_eq!(json["overrides"], serde_json::json!(["mesh.divisions=[4,1,2]", "time.dt=0.5"]));
+    assert_eq!(json["version"], env!("CARGO_PKG_VERSION"));
+    // The probes' final values are the last row of history.csv.
+    let last: Vec<&str> = history.lines().last().unwrap().split(',').collect();
+    for (i, name) in header.split(',').enumerate().skip(6) {
+        assert_eq!(json["probes"][name].as_f64(), Some(last[i].parse::<f64>().unwrap()), "{name}");
+    }
+    // docs/output.md lists exactly the top-level keys of summary.json.
+    let docs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/output.md")).unwrap();
+    let documented: Vec<&str> = docs
+        .lines()
+        .skip_while(|l| !l.starts_with("| key | meaning |"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| `"))
+        .filter_map(|l| l.split('`').nth(1))
+        .collect();
+    let keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut sorted = documented.clone();
+    sorted.sort_unstable();
+    assert_eq!(keys, sorted, "docs/output.md's summary.json table differs from the file's keys");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -69,7 +69,8 @@ fn execute(base: &Path, spec: &RunSpec, dir: &Path, registry: &(dyn Fn() -> Regi
     let mut registry = registry();
     load_libraries(&scene.libraries, &file, &scene_dir, &mut registry).map_err(|e| e.to_string())?;
     let built = build(&scene, &file, &scene_dir, &registry).map_err(|e| e.to_string())?;
-    let mut writer = RunWriter::new(dir, built.output_every, built.probes, built.effects, built.plugin_names);
+    let mut writer = RunWriter::new(dir, built.output_every, built.probes, built.effects, built.plugin_names)
+        .with_source(&file, &spec.overrides);
     let control = built.control;
     let mut sim = Simulation::new(built.model, built.plugins, built.settings).map_err(|e| format!("{file}: {e}"))?;
     match run(&mut sim, control, &mut writer) {

@@ -109,7 +109,8 @@ pub fn run(
     let mut sim = Simulation::new(built.model, built.plugins, built.settings)
         .map_err(|e| invalid(format!("{}: {e}", path.display())))?;
     let mut writer =
-        RunWriter::new(&dir, built.output_every, built.probes.clone(), built.effects, built.plugin_names.clone());
+        RunWriter::new(&dir, built.output_every, built.probes.clone(), built.effects, built.plugin_names.clone())
+            .with_source(&path.display().to_string(), overrides);
     let mut step_size = None;
     if resume.is_some() {
         let loaded = load_latest_checkpoint(&dir.join("checkpoints")).map_err(invalid)?;

@@ -7,6 +7,34 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
+/// Every column of `history.csv` in file order, as `(name, unit, meaning)`; a name with `<…>`
+/// stands for a family of columns (`<probe>`: each probe's name; `<k>`: 0, 1, …; `<obstacle>`:
+/// each obstacle's name; `<axis>`: x, y and in 3D z). "measure" is an area per unit depth
+/// (m²/m) in 2D and a volume (m³) in 3D. docs/output.md lists the same table; a test keeps them
+/// equal, and another checks that [`History::create`]'s header matches it.
+pub const COLUMNS: &[(&str, &str, &str)] = &[
+    ("step", "-", "accepted step number, from 1"),
+    ("time", "s", "simulated time at the end of the step"),
+    ("dt", "s", "size of the accepted step"),
+    ("newton_iterations", "-", "Newton iterations of the step, rejected attempts included"),
+    ("residual", "N (N/m in 2D)", "final norm of the displacement residual ‖R_u‖"),
+    ("cuts", "-", "step cuts before the step was accepted"),
+    ("<probe>", "m, m/s or Pa", "a `[[probes]]` value: displacement (m), velocity (m/s) or pressure (Pa) at its node"),
+    ("layers", "-", "element activation: layers printed"),
+    ("unstable_modes", "-", "element activation: negative pivots beyond the pressure equations (-1: not reported)"),
+    ("yielded_layer_<k>", "-", "element activation: yielded volume fraction of layer k (the monitored lowest layers)"),
+    ("<obstacle>_force_<axis>", "N (N/m in 2D)", "contact: force the obstacle exerts on the material"),
+    ("<obstacle>_contacts", "-", "contact: nodes in contact with the obstacle"),
+    ("remeshed", "-", "remeshing: 1 when the step remeshed, else 0 (the next three columns empty)"),
+    ("remesh_min_quality", "-", "remeshing: smallest cell quality after the remesh (1: equilateral)"),
+    ("remesh_mean_quality", "-", "remeshing: mean cell quality after the remesh"),
+    ("remesh_area_change", "measure", "remeshing: measure after − before the remesh"),
+    ("area", "measure", "remeshing or inlet: measure of the domain"),
+    ("stress_free_area", "measure", "remeshing or inlet: stress-free measure Σ V/J (mass over reference density)"),
+    ("extruded_area", "measure", "remeshing or inlet: measure extruded through the inlet, ∫ Q dt"),
+    ("remeshing_stress_free_area", "measure", "remeshing or inlet: accumulated change of Σ V/J by the remeshes"),
+];
+
 /// The optional column groups of a run's history, from its effects.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct HistoryLayout {
@@ -189,5 +217,78 @@ pub fn probe_value(sim: &Simulation, quantity: ProbeQuantity, node: usize) -> f6
         ProbeQuantity::Displacement(c) => sim.displacement[node][c],
         ProbeQuantity::Velocity(c) => sim.velocity[node * sim.dim() + c],
         ProbeQuantity::Pressure => sim.pressure[node],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether header column `name` is an instance of the pattern `pattern` of [`COLUMNS`].
+    fn matches(pattern: &str, name: &str, probes: &[&str], obstacles: &[&str]) -> bool {
+        let expand = |p: &str| -> Vec<String> {
+            let mut names = vec![p.to_string()];
+            for (key, values) in [
+                ("<probe>", probes.to_vec()),
+                ("<obstacle>", obstacles.to_vec()),
+                ("<axis>", vec!["x", "y", "z"]),
+                ("<k>", vec!["0", "1", "2"]),
+            ] {
+                names = names
+                    .iter()
+                    .flat_map(|n| {
+                        if n.contains(key) {
+                            values.iter().map(|v| n.replace(key, v)).collect()
+                        } else {
+                            vec![n.clone()]
+                        }
+                    })
+                    .collect();
+            }
+            names
+        };
+        expand(pattern).iter().any(|n| n == name)
+    }
+
+    /// The header of a run with every column group (two probes, 2 monitored layers, an obstacle,
+    /// remeshing and an inlet, 3D) is [`COLUMNS`] expanded, in order, using every entry.
+    #[test]
+    fn the_header_is_the_documented_column_table() {
+        let probe =
+            |name: &str| Probe { name: name.into(), quantity: ProbeQuantity::Pressure, point: Default::default() };
+        let layout = HistoryLayout { structure: Some(2), obstacles: vec!["bed".into()], inlet: true, remeshing: true };
+        let header = header_line(&[probe("top"), probe("base")], &layout, 3);
+        let mut patterns = COLUMNS.iter().map(|c| c.0).peekable();
+        let mut used = Vec::new();
+        for name in header.trim_end().split(',') {
+            while let Some(p) = patterns.peek() {
+                if matches(p, name, &["top", "base"], &["bed"]) {
+                    break;
+                }
+                patterns.next();
+            }
+            let p = patterns.peek().unwrap_or_else(|| panic!("column `{name}` is not in COLUMNS (or out of order)"));
+            used.push(*p);
+        }
+        for (pattern, _, _) in COLUMNS {
+            assert!(used.contains(pattern), "COLUMNS entry `{pattern}` is not in the header {header}");
+        }
+    }
+
+    /// docs/output.md's history table is [`COLUMNS`], row for row.
+    #[test]
+    fn docs_list_the_columns() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/output.md");
+        let docs = std::fs::read_to_string(path).expect("docs/output.md");
+        let rows: Vec<String> = docs
+            .lines()
+            .skip_while(|l| !l.starts_with("| column | unit | meaning |"))
+            .skip(2)
+            .take_while(|l| l.starts_with('|'))
+            .map(str::to_string)
+            .collect();
+        let expected: Vec<String> =
+            COLUMNS.iter().map(|(name, unit, meaning)| format!("| `{name}` | {unit} | {meaning} |")).collect();
+        assert_eq!(rows, expected, "docs/output.md's history table differs from output::history::COLUMNS");
     }
 }

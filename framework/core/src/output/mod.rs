@@ -19,7 +19,7 @@ pub use checkpoint::{
 };
 pub use directory::default_out_dir;
 pub use fields::step_fields;
-pub use history::{History, HistoryLayout};
+pub use history::{COLUMNS as HISTORY_COLUMNS, History, HistoryLayout};
 pub use pvd::PvdSeries;
 pub use run_writer::RunWriter;
 pub use scene_identity::{RESUMABLE_KEYS, SceneIdentity};

@@ -3,6 +3,7 @@
 //! that continues such a directory when a run resumes from a checkpoint.
 
 use super::checkpoint::{Checkpoint, OutputState, clear_checkpoints, write_checkpoint};
+use super::history::probe_value;
 use super::scene_identity::SceneIdentity;
 use super::{
     History, HistoryLayout, PvdSeries, VtuData, VtuField, VtuMesh, step_fields, summarize, write_atomic, write_vtu,
@@ -29,6 +30,8 @@ pub struct RunWriter {
     scene: Option<SceneIdentity>,
     /// The checkpoint step and output state of a resumed run (taken by `started`).
     resume: Option<(usize, OutputState)>,
+    /// The scene file and its `--set` overrides, for `summary.json`.
+    source: Option<(String, Vec<String>)>,
     /// Wall time and linear-solver statistics of the run before it resumed.
     earlier_wall_seconds: f64,
     earlier_solver: LinearSolverStats,
@@ -51,9 +54,16 @@ impl RunWriter {
             output_seconds: 0.0,
             scene: None,
             resume: None,
+            source: None,
             earlier_wall_seconds: 0.0,
             earlier_solver: LinearSolverStats::default(),
         }
+    }
+
+    /// Names the scene file and its `--set` overrides in `summary.json`.
+    pub fn with_source(mut self, scene: &str, overrides: &[String]) -> Self {
+        self.source = Some((scene.to_string(), overrides.to_vec()));
+        self
     }
 
     /// Lets the writer write checkpoints (when [`Observer::checkpoint`] is called) for `scene`.
@@ -111,6 +121,15 @@ impl RunWriter {
         let mut summary =
             summarize(sim, self.wall_seconds(), self.output_seconds, self.effects, &self.plugins, failure);
         summary.linear_solver = self.solver_stats(sim);
+        if let Some((scene, overrides)) = &self.source {
+            summary.scene = Some(scene.clone());
+            summary.overrides = overrides.clone();
+        }
+        summary.probes = self
+            .probes
+            .iter()
+            .map(|p| (p.name.clone(), probe_value(sim, p.quantity, p.nearest_node(&sim.initial_positions))))
+            .collect();
         if interrupted {
             summary.status = "interrupted".into();
         }

@@ -6,9 +6,15 @@ use crate::scene::Effects;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// The run summary.
+/// The run summary (its fields are listed in docs/output.md, tested against a run's file).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// Version of strata that ran it.
+    pub version: String,
+    /// The scene file as given on the command line (`None` for a programmatic model).
+    pub scene: Option<String>,
+    /// The `--set` overrides, in order.
+    pub overrides: Vec<String>,
     /// `completed`, `failed`, or `interrupted` (stopped on request, e.g. Ctrl-C, after an accepted
     /// step; resumable from its checkpoint).
     pub status: String,
@@ -28,6 +34,9 @@ pub struct RunSummary {
     pub obstacles: Vec<ObstacleSummary>,
     /// Simulated time reached, s.
     pub time_reached: f64,
+    /// The value of every probe at the last accepted step (the last row of `history.csv`), in
+    /// the probe's unit (m, m/s or Pa).
+    pub probes: BTreeMap<String, f64>,
     /// Wall time of the whole run, s.
     pub wall_seconds: f64,
     /// Wall time per phase of the step, s.
@@ -157,6 +166,10 @@ pub fn summarize(
         })
         .collect();
     RunSummary {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        scene: None,
+        overrides: Vec::new(),
+        probes: BTreeMap::new(),
         measure,
         obstacles,
         status: if failure.is_some() { "failed" } else { "completed" }.into(),
