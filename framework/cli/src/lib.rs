@@ -31,7 +31,12 @@ use std::process::ExitCode;
 use strata::plugin::Registry;
 
 #[derive(Parser)]
-#[command(name = "strata", version, about = "Simulate 3D concrete printing with the particle finite element method")]
+#[command(
+    name = "strata",
+    version,
+    about = "Simulate 3D concrete printing: finite-strain finite elements in 2D and 3D, PFEM remeshing and \
+             extrusion in 2D, layer activation in 2D and 3D"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

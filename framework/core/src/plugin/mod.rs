@@ -2,6 +2,7 @@
 //! scenes to factories with a parameter schema.
 
 pub mod aging;
+mod docs;
 pub mod integrator;
 pub mod linear_solver;
 pub mod material;
@@ -10,6 +11,7 @@ pub mod remesher;
 pub mod tying;
 
 pub use aging::{AgingLaw, NoAging};
+pub use docs::markdown_table;
 pub use integrator::TimeIntegrator;
 pub use linear_solver::Inertia;
 pub use linear_solver::{LinearSolver, LinearSolverStats};
