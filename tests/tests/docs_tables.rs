@@ -68,3 +68,43 @@ fn every_numerics_citation_is_a_section_of_the_numerics_notes() {
     assert!(cited > 50, "found only {cited} citations");
     assert!(missing.is_empty(), "citations of sections docs/numerics.md does not have:\n{}", missing.join("\n"));
 }
+
+/// docs/scripts.md is the module documentation of the process-script host (after its comment
+/// header), and its tables name every helper the host registers.
+#[test]
+fn the_script_docs_are_the_process_module_documentation() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let source = std::fs::read_to_string(root.join("framework/script/src/process/mod.rs")).unwrap();
+    let module: String = source
+        .lines()
+        .map_while(|l| l.strip_prefix("//!"))
+        .map(|l| format!("{}\n", l.strip_prefix(' ').unwrap_or(l)))
+        .collect();
+    let path = root.join("docs/scripts.md");
+    let docs = std::fs::read_to_string(&path).unwrap();
+    let body = &docs[docs.find("-->\n").expect("the comment header") + 4..];
+    if std::env::var_os("STRATA_BLESS").is_some() {
+        let header = &docs[..docs.find("-->\n").unwrap() + 4];
+        std::fs::write(&path, format!("{header}{module}")).unwrap();
+        return;
+    }
+    assert!(
+        body == module,
+        "docs/scripts.md differs from framework/script/src/process/mod.rs; rerun with STRATA_BLESS=1"
+    );
+    let helpers = std::fs::read_to_string(root.join("framework/script/src/process/helpers.rs")).unwrap();
+    let mut checked = 0;
+    for (i, _) in helpers.match_indices("register_fn(\n        \"").chain(helpers.match_indices("register_fn(\"")) {
+        let name: String = helpers[i..].split('"').nth(1).unwrap().to_string();
+        if ["to_string", "to_debug"].contains(&name.as_str()) {
+            continue;
+        }
+        checked += 1;
+        assert!(
+            module.contains(&format!("`{name}"))
+                || module.contains(&format!(".{name}("))
+                || module.contains(&format!("`{name}`")),
+            "helper `{name}` is not documented in framework/script/src/process/mod.rs (docs/scripts.md)"
+        );
+    }
+}
