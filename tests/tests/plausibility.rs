@@ -106,6 +106,37 @@ fn too_many_output_files_and_steps_warn() {
 }
 
 #[test]
+fn a_nozzle_that_leaves_or_runs_into_the_bed_is_named_with_the_bed() {
+    // Example 02's nozzle moves from x = 0 to 0.2 m; a bed ending at x = 0.1 m is left at
+    // t = 0.8 s + 0.1 m / 5 cm/s = 2.8 s.
+    let scene = example("02_single_layer_2d/scene.toml");
+    let m = only_warning(&scene, &["obstacles.0.upper=[0.1, 0.0]"], "obstacles[0]");
+    assert!(
+        m.contains("the nozzle leaves `bed` at t = 2.8") && m.contains("outside the bed's [-2.0000e-1, 1.0000e-1] m"),
+        "{m}"
+    );
+    // A path that descends 3 cm over its 0.2 m reaches the bed's top (y = 0) after 2/3 of its
+    // length of 0.2022 m, at t = 0.8 s + 0.1348 m / 5 cm/s = 3.496 s (found at the next of the
+    // 1000 samples of the 4.8 s run, 3.4992 s).
+    let dir = std::env::temp_dir().join(format!("strata-plausibility-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for file in ["scene.toml", "rate.rhai"] {
+        std::fs::copy(example("02_single_layer_2d").join(file), dir.join(file)).unwrap();
+    }
+    std::fs::write(
+        dir.join("path.rhai"),
+        "let path = line([0.0, 0.02, 0.0], [0.2, -0.01, 0.0], 0.05).start_at(0.8);\n",
+    )
+    .unwrap();
+    let m = only_warning(&dir.join("scene.toml"), &[], "obstacles[0]");
+    assert!(
+        m.contains("the nozzle's outlet runs into `bed` at t = 3.4992e0 s") && m.contains("below the top of the bed"),
+        "{m}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn size_estimates_match_the_built_meshes() {
     let registry = registry();
     for (scene, overrides) in [

@@ -6,10 +6,12 @@
 //!   (`τ0 / (ρ|g|L)`), the magnitude of gravity against Earth's;
 //! - [`geometry`]: a body of more than [`geometry::MAX_EXTENT`] (millimetres typed as metres), a
 //!   probe far from every node of the mesh (it would silently read the nearest one);
-//! - [`output`]: the number of VTU files and of steps a scene asks for.
+//! - [`output`]: the number of VTU files and of steps a scene asks for;
+//! - [`process`]: a nozzle that runs into its print bed or leaves it while extruding.
 
 pub mod geometry;
 pub mod output;
+pub mod process;
 pub mod weight;
 
 use super::{BuiltScene, Scene};
@@ -35,5 +37,6 @@ pub fn plausibility(scene: &Scene, built: &BuiltScene, registry: &Registry) -> V
     let mut warnings = weight::check(scene, built, registry);
     warnings.extend(geometry::check(built));
     warnings.extend(output::check(built));
+    warnings.extend(process::check(built));
     warnings
 }

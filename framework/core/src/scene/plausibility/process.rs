@@ -1,0 +1,70 @@
+//! The nozzle against the print bed (2D slot nozzle with an inlet, effects `inlet` and
+//! `contact`). A fixed obstacle is a *bed* of the nozzle when the outlet centre `x(0)` lies
+//! above it (within its horizontal extent, at or above its top). At [`SAMPLES`] equally spaced
+//! times of the run, while the inlet extrudes (`Q(t) > 0`):
+//!
+//! - the outlet **runs into** the bed when `x(t)` is below the bed's top: material cannot leave
+//!   the nozzle, and the run fails late with cut steps;
+//! - the outlet **leaves** the bed when `x(t)` is beyond its horizontal extent: the material
+//!   falls off its edge.
+//!
+//! Only the first time of each is reported, with the nozzle position.
+
+use super::Warning;
+use crate::scene::BuiltScene;
+
+/// Times of the run at which the nozzle position is compared with the bed.
+pub const SAMPLES: usize = 1000;
+
+/// The bed warnings of `built`.
+pub fn check(built: &BuiltScene) -> Vec<Warning> {
+    let process = &built.model.process;
+    let Some(inlet) = &process.inlet else { return Vec::new() };
+    let Ok(start) = inlet.motion.position(0.0) else { return Vec::new() };
+    let beds: Vec<_> = process
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.motion.is_none() && (o.lower.x..=o.upper.x).contains(&start.x) && start.y >= o.upper.y)
+        .collect();
+    let mut warnings = Vec::new();
+    for (i, bed) in beds {
+        let mut into = None;
+        let mut off = None;
+        for k in 0..=SAMPLES {
+            let t = built.control.end_time * k as f64 / SAMPLES as f64;
+            let (Ok(x), Ok(q)) = (inlet.motion.position(t), inlet.rate.rate(t)) else { break };
+            if q <= 0.0 {
+                continue;
+            }
+            if into.is_none() && x.y < bed.upper.y {
+                into = Some((t, x));
+            }
+            if off.is_none() && !(bed.lower.x..=bed.upper.x).contains(&x.x) {
+                off = Some((t, x));
+            }
+        }
+        let key = format!("obstacles[{i}]");
+        if let Some((t, x)) = into {
+            warnings.push(Warning {
+                key: key.clone(),
+                message: format!(
+                    "the nozzle's outlet runs into `{}` at t = {t:.4e} s: it is at y = {:.4e} m, below the top of the \
+                     bed at y = {:.4e} m, while the inlet extrudes (check `[nozzle]` origin/standoff and its path)",
+                    bed.name, x.y, bed.upper.y
+                ),
+            });
+        }
+        if let Some((t, x)) = off {
+            warnings.push(Warning {
+                key,
+                message: format!(
+                    "the nozzle leaves `{}` at t = {t:.4e} s: its outlet is at x = {:.4e} m, outside the bed's \
+                     [{:.4e}, {:.4e}] m, while the inlet extrudes (the material falls off the edge)",
+                    bed.name, x.x, bed.lower.x, bed.upper.x
+                ),
+            });
+        }
+    }
+    warnings
+}
