@@ -107,4 +107,5 @@ fn the_script_docs_are_the_process_module_documentation() {
             "helper `{name}` is not documented in framework/script/src/process/mod.rs (docs/scripts.md)"
         );
     }
+    assert!(checked >= 15, "found only {checked} registered helpers");
 }
