@@ -15,11 +15,14 @@
 //! }
 //! ```
 //!
-//! Exit status: 0 success (a physical failure of a printed structure is a result), 1 a numerical
-//! failure or a run that stopped (set-up, process, linear-solver error, no convergence without
-//! evidence of a limit point, output failure), 2 invalid input.
+//! Exit status ([`exit`]): 0 success (a physical failure of a printed structure is a result), 1 a
+//! numerical failure or a run that stopped (set-up, process, linear-solver error, no convergence
+//! without evidence of a limit point, output failure), 2 invalid input, 130 interrupted (Ctrl-C or
+//! SIGTERM: checkpoint and `summary.json` written, resumable).
 
 mod commands;
+pub mod exit;
+mod interrupt;
 mod progress;
 
 use clap::{Parser, Subcommand};
@@ -28,7 +31,12 @@ use std::process::ExitCode;
 use strata::plugin::Registry;
 
 #[derive(Parser)]
-#[command(name = "strata", version, about = "Simulate 3D concrete printing with the particle finite element method")]
+#[command(
+    name = "strata",
+    version,
+    about = "Simulate 3D concrete printing: finite-strain finite elements in 2D and 3D, PFEM remeshing and \
+             extrusion in 2D, layer activation in 2D and 3D"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -50,6 +58,9 @@ enum Command {
         /// Override a scene value by its dotted key path, e.g. --set time.dt=0.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Build and run a mesh even when its estimated memory exceeds this machine's.
+        #[arg(long)]
+        no_size_limit: bool,
     },
     /// Validate a scene without running it and print the plan.
     Check {
@@ -58,6 +69,9 @@ enum Command {
         /// Override a scene value by its dotted key path (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Build the mesh even when its estimated memory exceeds this machine's.
+        #[arg(long)]
+        no_size_limit: bool,
     },
     /// List the plugins, or print one plugin's parameter table.
     Plugins {
@@ -97,7 +111,7 @@ enum Command {
 
 /// A failure with its exit status.
 pub struct Failure {
-    /// 1: the run stopped; 2: invalid input.
+    /// One of the statuses of [`exit`].
     pub status: u8,
     /// What to print.
     pub message: String,
@@ -118,10 +132,12 @@ pub fn default_registry() -> Registry {
 pub fn main_with(registry: impl Fn() -> Registry + Sync) -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scene, out, resume, overrides } => {
-            commands::run::run(&scene, out, resume, &overrides, registry())
+        Command::Run { scene, out, resume, overrides, no_size_limit } => {
+            commands::run::run(&scene, out, resume, &overrides, registry(), no_size_limit)
         }
-        Command::Check { scene, overrides } => commands::check::check(&scene, &overrides, registry()),
+        Command::Check { scene, overrides, no_size_limit } => {
+            commands::check::check(&scene, &overrides, registry(), no_size_limit)
+        }
         Command::Plugins { name, libraries } => commands::plugins::plugins(name.as_deref(), &libraries, registry()),
         Command::Point(args) => commands::point::point(&args, registry()),
         Command::Study { script, jobs, out, plot, slurm } => {

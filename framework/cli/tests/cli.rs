@@ -266,6 +266,28 @@ fn run_writes_the_output_directory() {
     assert!(summary.contains("\"status\": \"completed\""), "{summary}");
     assert!(summary.contains("\"steps\": 2"), "{summary}");
     assert!(summary.contains("phase_seconds"), "{summary}");
+    let json: serde_json::Value = serde_json::from_str(&summary).expect("summary.json is JSON");
+    assert_eq!(json["scene"], example_scene().display().to_string());
+    assert_eq!(json["overrides"], serde_json::json!(["mesh.divisions=[4,1,2]", "time.dt=0.5"]));
+    assert_eq!(json["version"], env!("CARGO_PKG_VERSION"));
+    // The probes' final values are the last row of history.csv.
+    let last: Vec<&str> = history.lines().last().unwrap().split(',').collect();
+    for (i, name) in header.split(',').enumerate().skip(6) {
+        assert_eq!(json["probes"][name].as_f64(), Some(last[i].parse::<f64>().unwrap()), "{name}");
+    }
+    // docs/output.md lists exactly the top-level keys of summary.json.
+    let docs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/output.md")).unwrap();
+    let documented: Vec<&str> = docs
+        .lines()
+        .skip_while(|l| !l.starts_with("| key | meaning |"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| `"))
+        .filter_map(|l| l.split('`').nth(1))
+        .collect();
+    let keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut sorted = documented.clone();
+    sorted.sort_unstable();
+    assert_eq!(keys, sorted, "docs/output.md's summary.json table differs from the file's keys");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -335,4 +357,62 @@ dt = 0.5
     assert!(err.contains("mesh.file"), "{err}");
     assert!(err.contains("missing.msh"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A `--set` under a material the scene does not have names the scene's materials and the
+/// closest one (it said "missing field `law`").
+#[test]
+fn a_mistyped_material_name_is_named_with_a_suggestion() {
+    let scene = example_scene();
+    let o = strata([
+        "check".as_ref(),
+        scene.as_os_str(),
+        "--set".as_ref(),
+        "materials.concret.parameters.shear_modulus=3e4".as_ref(),
+    ]);
+    assert_status(&o, 2);
+    assert!(
+        stderr(&o).contains(
+            "--set materials.concret.parameters.shear_modulus=3e4: the scene has no material `concret` (its materials: \
+             concrete); did you mean `concrete`?"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// A mesh too large for the machine is refused from its estimate before it is built (it took
+/// 5–8 GB and minutes), unless `--no-size-limit`; `check` prints the estimate.
+#[test]
+fn a_mesh_too_large_for_the_machine_is_refused_before_it_is_built() {
+    let scene = example_scene();
+    let started = std::time::Instant::now();
+    let o = strata(["check".as_ref(), scene.as_os_str(), "--set".as_ref(), "mesh.divisions=[400,100,400]".as_ref()]);
+    assert_status(&o, 2);
+    let e = stderr(&o);
+    assert!(e.contains("`mesh`: about 9.600e7 cells, which need about") && e.contains("--no-size-limit"), "{e}");
+    assert!(started.elapsed() < std::time::Duration::from_secs(10), "took {:?}", started.elapsed());
+    let o = strata(["check".as_ref(), scene.as_os_str()]);
+    assert_status(&o, 0);
+    assert!(stdout(&o).contains("size estimate: about 1.536e3 cells, about 0.04 GB to run"), "{}", stdout(&o));
+}
+
+/// Plausibility warnings are printed by `check` (and `run`) and do not stop it.
+#[test]
+fn check_prints_plausibility_warnings() {
+    let scene = example_scene();
+    let o = strata([
+        "check".as_ref(),
+        scene.as_os_str(),
+        "--set".as_ref(),
+        "materials.concrete.parameters.shear_modulus=30.04".as_ref(),
+    ]);
+    assert_status(&o, 0);
+    assert!(
+        stderr(&o).contains(
+            "scene.toml: `materials.concrete.parameters.shear_modulus`: G = 3.004e1 Pa gives a self-weight strain"
+        ),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -276,6 +276,19 @@ fn script_errors_name_the_file_line_and_column() {
     assert_eq!((report.failed, report.metric_errors, report.exit_status()), (0, 1, 1));
     let error = report.runs[0].error.as_deref().unwrap();
     assert!(error.starts_with("metrics(): ") && error.contains("study.rhai:4:"), "{error}");
+
+    // A mistyped probe name is named, with the run's probes and the closest name (it said
+    // "Function not found: + ((), i64)").
+    let script = "let base = \"scene.toml\";\nlet runs = [#{ label: \"x\", set: #{} }];\nfn metrics(s) {\n  #{ v: s.probes.tpo * 1.0 }\n}\n";
+    let (_dir, options) = setup("metrics_typo", script);
+    let report = run_study(&options, builtin_registry).unwrap();
+    let error = report.runs[0].error.as_deref().unwrap();
+    assert!(
+        error.contains("study.rhai:4:")
+            && error.contains("Property not found: tpo")
+            && error.contains("(the run's probes: top; did you mean `probes.top`?)"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -298,7 +311,7 @@ fn a_script_that_never_ends_is_stopped_by_the_limits() {
 
 #[test]
 fn the_example_study_is_valid() {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/02_wall_study/study.rhai");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/04_wall_study/study.rhai");
     let plan = plan_study(&script, builtin_registry).unwrap();
     assert_eq!(plan.runs.len(), 15);
     assert!(plan.has_metrics);

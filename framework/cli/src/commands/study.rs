@@ -45,8 +45,11 @@ pub struct SlurmArgs {
 /// A study error with the script's name in front of invalid-input messages.
 fn failure(file: &str, e: StudyError) -> Failure {
     // Every invalid-input message names the script: those about its runs name the base scene.
-    let message =
-        if e.status == 2 && !e.message.starts_with(file) { format!("{file}: {}", e.message) } else { e.message };
+    let message = if e.status == crate::exit::INVALID_INPUT && !e.message.starts_with(file) {
+        format!("{file}: {}", e.message)
+    } else {
+        e.message
+    };
     Failure { status: e.status, message }
 }
 
@@ -60,7 +63,10 @@ pub fn study(
     slurm: &SlurmArgs,
     registry: impl Fn() -> Registry + Sync,
 ) -> Result<(), Failure> {
-    let plot = plot.map(|p| parse_plot(&p)).transpose().map_err(|message| Failure { status: 2, message })?;
+    let plot = plot
+        .map(|p| parse_plot(&p))
+        .transpose()
+        .map_err(|message| Failure { status: crate::exit::INVALID_INPUT, message })?;
     let out = out.unwrap_or_else(|| default_out(&script));
     let file = script.display().to_string();
     let options = StudyOptions { script, jobs, out, plot };
@@ -113,8 +119,8 @@ fn write_slurm(
     args: &SlurmArgs,
     registry: impl Fn() -> Registry + Sync,
 ) -> Result<(), StudyError> {
-    let strata =
-        std::env::current_exe().map_err(|e| StudyError { status: 1, message: format!("this program's path: {e}") })?;
+    let strata = std::env::current_exe()
+        .map_err(|e| StudyError { status: crate::exit::RUN_STOPPED, message: format!("this program's path: {e}") })?;
     let slurm = SlurmOptions {
         partition: args.partition.clone(),
         time: args.time.clone(),
@@ -154,7 +160,10 @@ fn write_slurm(
 pub fn study_job(job: &Path, registry: impl Fn() -> Registry + Sync) -> Result<(), Failure> {
     match run_study_job(job, registry) {
         Ok(None) => Ok(()),
-        Ok(Some(error)) => Err(Failure { status: 1, message: format!("{}: the run failed: {error}", job.display()) }),
+        Ok(Some(error)) => Err(Failure {
+            status: crate::exit::RUN_STOPPED,
+            message: format!("{}: the run failed: {error}", job.display()),
+        }),
         Err(e) => Err(Failure { status: e.status, message: e.message }),
     }
 }
