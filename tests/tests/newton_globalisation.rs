@@ -75,7 +75,11 @@ fn flowing_bingham_column_converges_without_cuts() {
         // deviator on the yield surface ((2/3)√3 τ0), the factor J (ρ0 g H)²/K and the
         // discretisation (1 % of ρ0 g H), in the interior (O(h) layers at the top and the bed).
         let weight = RHO * G_ACC * HEIGHT;
-        let bound = 2.0 / 3.0 * 3f64.sqrt() * tau0 + weight * weight / BULK + 0.01 * weight;
+        // Plus the stabilisation's consistency error for a hydrostatic pressure on the irregular
+        // cells of a remeshed grid, `0.5 ρ0 g h` (measured and argued first order in
+        // pfem_remeshing.rs `stabilisation_error`; 106 Pa here at τ0 = 5).
+        let bound =
+            2.0 / 3.0 * 3f64.sqrt() * tau0 + weight * weight / BULK + 0.01 * weight + 0.5 * RHO * G_ACC * SPACING;
         let worst = sim
             .initial_positions
             .iter()
