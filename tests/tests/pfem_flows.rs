@@ -381,7 +381,11 @@ fn early_velocities_agree_with_an_independent_pfem_code() {
 /// difference between successive meshes must shrink by about half. Checked: at every
 /// instant from 0.1 s, `|x_f(h/2) − x_f(h/4)|` at most 0.75 of `|x_f(h) − x_f(h/2)|` plus one
 /// fine spacing (the resolution of a front that advances by particles landing on the floor).
-/// Its cost is the 96 × 68 run (13k triangles, 300 steps).
+/// Its cost is the 96 × 68 run (13k triangles, 300 steps; 68 min in all here, one thread, a
+/// loaded machine). Measured fronts (h, h/2, h/4), m: 0.3003, 0.3051, 0.3047 at 0.15 s; 0.3522,
+/// 0.3584, 0.3577 at 0.2 s; 0.4395, 0.4503, 0.4519 at 0.3 s: the two finer meshes agree within
+/// 0.35 % where the coarse pair differs by up to 2.4 %; the largest ratio of the checked
+/// differences 0.64.
 #[test]
 #[ignore = "three meshes to 0.3 s, about half an hour: cargo test --release -p strata-tests --test pfem_flows converge -- --ignored --nocapture"]
 fn bingham_block_front_converges_with_the_mesh() {
