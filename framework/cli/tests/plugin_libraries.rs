@@ -5,7 +5,10 @@
 //! step until it gives up (status 1, with the plugin's message in the diagnosis).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{assert_status, stderr, strata};
+
 use std::sync::OnceLock;
 use strata_dylib::testing::{build_dir, cdylib, compile_c, library_file_name};
 
@@ -45,24 +48,6 @@ fn write(name: &str, text: &str) -> PathBuf {
 /// The C example scene (`plugins/examples/c_abi_elastic/scene.toml`).
 fn c_scene() -> String {
     std::fs::read_to_string(repo().join("plugins/examples/c_abi_elastic/scene.toml")).unwrap()
-}
-
-fn strata<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("run strata")
-}
-
-fn assert_status(o: &Output, expected: i32) {
-    assert_eq!(
-        o.status.code(),
-        Some(expected),
-        "stdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// Runs `scene`, returning the last `top_settlement` of `history.csv`.

@@ -5,33 +5,17 @@
 //! tests/slurm/run.sh.)
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{assert_status, strata};
+use std::process::Command;
 
 fn study_script() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/slurm/tiny.rhai")
 }
 
 fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("strata-slurm-test-{}-{test}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).expect("clear the test directory");
-    }
-    std::fs::create_dir_all(&dir).expect("create the test directory");
-    dir
-}
-
-fn strata<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("start the strata binary")
-}
-
-fn assert_status(o: &Output, expected: i32) {
-    assert_eq!(
-        o.status.code(),
-        Some(expected),
-        "stdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    common::temp_dir("slurm", test)
 }
 
 fn read(p: &Path) -> String {

@@ -1,0 +1,38 @@
+//! Helpers shared by the CLI's integration tests: the `strata` binary cargo builds for them,
+//! exit-status checks that print the output, and a private directory per test.
+#![allow(dead_code)] // each test crate uses a part of it
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// Runs the `strata` binary with `args`.
+pub fn strata<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("start the strata binary")
+}
+
+/// Asserts the exit status, printing stdout and stderr when it differs.
+pub fn assert_status(o: &Output, expected: i32) {
+    assert_eq!(
+        o.status.code(),
+        Some(expected),
+        "stdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The standard error of `o` as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh, empty directory of this test alone (tests run in parallel): `suite` names the test
+/// file, `test` the test.
+pub fn temp_dir(suite: &str, test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("strata-{suite}-test-{}-{test}", std::process::id()));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).expect("clear the test directory");
+    }
+    std::fs::create_dir_all(&dir).expect("create the test directory");
+    dir
+}
