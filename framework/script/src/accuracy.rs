@@ -5,7 +5,7 @@
 //! machinery: every combination is validated as `strata check` would before any run starts, and
 //! each runs in-process into `<out>/runs/<label>/`. The user guide is `docs/accuracy.md`.
 
-use crate::exec::{Outcome, execute_all, run_dir, threads_per_job};
+use crate::exec::{Outcome, execute_all, never_stop, run_dir, threads_per_job};
 use crate::host::toml_to_json;
 use crate::plan::{Declaration, RunSpec, check_label, run_hash, validate};
 use crate::{RunStatus, StudyError, brief, csv_field, one_line, plot, read_history};
@@ -536,9 +536,14 @@ pub fn run_accuracy(
                 std::fs::remove_dir_all(&row.dir).map_err(|e| runtime(format!("{}: {e}", row.dir.display())))?;
             }
             let mut outcome = None;
-            execute_all(&decl.base, out, specs, &[i], 1, threads, &registry, |_, o: Outcome| outcome = Some(o));
-            let outcome = outcome
-                .unwrap_or(Outcome { error: Some("the run did not report back".into()), wall_seconds: f64::NAN });
+            execute_all(&decl.base, out, specs, &[i], 1, threads, &registry, never_stop, |_, o: Outcome| {
+                outcome = Some(o)
+            });
+            let outcome = outcome.unwrap_or(Outcome {
+                error: Some("the run did not report back".into()),
+                interrupted: false,
+                wall_seconds: f64::NAN,
+            });
             let measured = match outcome.error {
                 Some(e) => Err(e),
                 None => measure(&row.dir, &spec.columns),

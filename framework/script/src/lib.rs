@@ -22,9 +22,10 @@ mod process;
 mod slurm;
 
 pub use accuracy::{AccuracyOptions, AccuracyReport, AccuracyRow, Reference, default_accuracy_out, run_accuracy};
+pub use exec::{StopRequest, never_stop};
 pub use host::{MAX_CALL_LEVELS, MAX_COLLECTION_SIZE, MAX_OPERATIONS, MAX_STRING_SIZE, WALL_CLOCK_LIMIT};
 pub use process::{RhaiProcessScripts, load_process_script, load_process_source};
-pub use slurm::{SlurmOptions, SlurmReport, gather_study, run_study_job, write_slurm_study};
+pub use slurm::{JobEnd, SlurmOptions, SlurmReport, gather_study, run_study_job, write_slurm_study};
 
 use exec::{Outcome, completed_before, execute_all, run_dir, threads_per_job};
 use host::{Host, dynamic_to_json, json_to_dynamic, toml_to_dynamic};
@@ -38,7 +39,7 @@ use strata::output::write_atomic;
 use strata::plugin::Registry;
 
 /// What to run and where.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct StudyOptions {
     /// The study script (`.rhai`).
     pub script: PathBuf,
@@ -49,14 +50,19 @@ pub struct StudyOptions {
     /// `(metric, param)`: plot that metric against that parameter into
     /// `<out>/<metric>_vs_<param>.svg`.
     pub plot: Option<(String, String)>,
+    /// Asked after every accepted step of every run: `true` stops the runs after their current
+    /// step (`interrupted` in their `run.json` and `summary.json`), starts no further run, and
+    /// writes the tables of what finished ([`StudyReport::interrupted`]).
+    pub stop: StopRequest,
 }
 
 impl StudyOptions {
-    /// Options for `script` with the defaults: one job per core, [`default_out`], no plot.
+    /// Options for `script` with the defaults: one job per core, [`default_out`], no plot, no
+    /// stop request.
     pub fn new(script: impl Into<PathBuf>) -> Self {
         let script = script.into();
         let out = default_out(&script);
-        Self { script, jobs: 0, out, plot: None }
+        Self { script, jobs: 0, out, plot: None, stop: never_stop }
     }
 }
 
@@ -102,15 +108,19 @@ pub enum RunStatus {
     Completed,
     /// Stopped with an error (scene, step failure, output, panic).
     Failed,
+    /// Stopped on request (Ctrl-C) after an accepted step; run again from the start by the next
+    /// invocation.
+    Interrupted,
 }
 
 impl RunStatus {
-    /// `pending`, `completed` or `failed`.
+    /// `pending`, `completed`, `failed` or `interrupted`.
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Pending => "pending",
             Self::Completed => "completed",
             Self::Failed => "failed",
+            Self::Interrupted => "interrupted",
         }
     }
 }
@@ -163,6 +173,9 @@ pub struct StudyReport {
     pub plot: Option<PathBuf>,
     /// Wall time of the whole study, s.
     pub wall_seconds: f64,
+    /// The study stopped on a [`StudyOptions::stop`] request: the runs not completed are
+    /// `interrupted` or `pending` in the tables.
+    pub interrupted: bool,
 }
 
 impl StudyReport {
@@ -172,9 +185,10 @@ impl StudyReport {
         u8::from(self.failed > 0 || self.metric_errors > 0 || self.pending() > 0)
     }
 
-    /// Runs not finished (only after [`gather_study`], whose runs may still be queued).
+    /// Runs not finished: after [`gather_study`], whose runs may still be queued, or after an
+    /// interrupt (interrupted and never started runs).
     pub fn pending(&self) -> usize {
-        self.runs.iter().filter(|r| r.status == RunStatus::Pending).count()
+        self.runs.iter().filter(|r| matches!(r.status, RunStatus::Pending | RunStatus::Interrupted)).count()
     }
 }
 
@@ -228,11 +242,16 @@ pub fn run_study(options: &StudyOptions, registry: impl Fn() -> Registry + Sync)
     let mut write_error = None;
     let mut finished = 0;
     let total = todo.len();
-    execute_all(&decl.base, out, &decl.runs, &todo, jobs, threads, &registry, |i, outcome: Outcome| {
+    let stop = options.stop;
+    execute_all(&decl.base, out, &decl.runs, &todo, jobs, threads, &registry, stop, |i, outcome: Outcome| {
         finished += 1;
         let row = &mut rows[i];
         row.wall_seconds = Some(outcome.wall_seconds);
-        row.status = if outcome.error.is_none() { RunStatus::Completed } else { RunStatus::Failed };
+        row.status = match (&outcome.error, outcome.interrupted) {
+            (None, _) => RunStatus::Completed,
+            (Some(_), true) => RunStatus::Interrupted,
+            (Some(_), false) => RunStatus::Failed,
+        };
         row.error = outcome.error;
         finish_row(row, &host, has_metrics, &decl.runs[i], &base_table);
         let brief = row.error.as_deref().map(brief).unwrap_or_default();
@@ -269,6 +288,7 @@ pub fn run_study(options: &StudyOptions, registry: impl Fn() -> Registry + Sync)
         json: out.join("study.json"),
         plot,
         wall_seconds: started.elapsed().as_secs_f64(),
+        interrupted: stop(),
         runs: rows,
     })
 }

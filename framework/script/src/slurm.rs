@@ -13,7 +13,7 @@
 //! (what the task runs: base scene, overrides, hash, output folder) and `<label>/job.sh` (an
 //! sbatch script of that run alone, e.g. to resubmit one).
 
-use crate::exec::{completed_before, run_dir, run_one};
+use crate::exec::{StopRequest, completed_before, run_dir, run_one};
 use crate::plan::RunSpec;
 use crate::{RunResult, RunStatus, StudyError, StudyOptions, StudyReport, Tables, finish_row, pending_row, prepare};
 use std::path::{Path, PathBuf};
@@ -280,10 +280,25 @@ fn submit(array: &Path) -> Result<String, StudyError> {
     Ok(id)
 }
 
+/// How one job of a Slurm study ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JobEnd {
+    /// The run reached its end time.
+    Completed,
+    /// The run failed: why.
+    Failed(String),
+    /// `stop` asked (SIGTERM at the time limit, Ctrl-C): when it stopped.
+    Interrupted(String),
+}
+
 /// Runs the study run described by `job` (a `job.json` of [`write_slurm_study`]) into
-/// `<out>/runs/<label>/`, exactly as a local study runs it (`run.json` included); returns the
-/// run's error, if it failed. Errors: an unreadable job file (status 2).
-pub fn run_study_job(job: &Path, registry: impl Fn() -> Registry + Sync) -> Result<Option<String>, StudyError> {
+/// `<out>/runs/<label>/`, exactly as a local study runs it (`run.json` included), stopping after
+/// an accepted step when `stop` says so. Errors: an unreadable job file (status 2).
+pub fn run_study_job(
+    job: &Path,
+    registry: impl Fn() -> Registry + Sync,
+    stop: StopRequest,
+) -> Result<JobEnd, StudyError> {
     let file = job.display().to_string();
     let invalid = |m: String| StudyError { status: 2, message: format!("{file}: {m}") };
     let text = std::fs::read_to_string(job).map_err(|e| invalid(format!("cannot read: {e}")))?;
@@ -304,8 +319,12 @@ pub fn run_study_job(job: &Path, registry: impl Fn() -> Registry + Sync) -> Resu
     }
     let spec = RunSpec { label: field("label")?, set, overrides, hash: field("hash")? };
     let (base, out) = (PathBuf::from(field("base")?), PathBuf::from(field("out")?));
-    let outcome = run_one(&base, &out, &spec, &registry);
-    Ok(outcome.error)
+    let outcome = run_one(&base, &out, &spec, &registry, stop);
+    Ok(match outcome.error {
+        None => JobEnd::Completed,
+        Some(e) if outcome.interrupted => JobEnd::Interrupted(e),
+        Some(e) => JobEnd::Failed(e),
+    })
 }
 
 /// Builds `study.csv`, `study.json` (and the plot) of `options.script` from the runs found in
@@ -352,6 +371,7 @@ pub fn gather_study(options: &StudyOptions, registry: impl Fn() -> Registry + Sy
         json: out.join("study.json"),
         plot,
         wall_seconds: started.elapsed().as_secs_f64(),
+        interrupted: false,
         runs: rows,
     })
 }

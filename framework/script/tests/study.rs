@@ -47,7 +47,13 @@ fn setup(name: &str, script: &str) -> (PathBuf, StudyOptions) {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("scene.toml"), SCENE).unwrap();
     std::fs::write(dir.join("study.rhai"), script).unwrap();
-    let options = StudyOptions { script: dir.join("study.rhai"), jobs: 1, out: dir.join("out"), plot: None };
+    let options = StudyOptions {
+        script: dir.join("study.rhai"),
+        jobs: 1,
+        out: dir.join("out"),
+        plot: None,
+        stop: strata_script::never_stop,
+    };
     (dir, options)
 }
 

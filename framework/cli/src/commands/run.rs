@@ -97,7 +97,7 @@ pub fn run(
         );
         return Ok(());
     }
-    crate::interrupt::install();
+    crate::interrupt::install("a checkpoint and summary.json");
     let (built, _) = super::build_scene(path, overrides, registry, allow_large)?;
     let output = load_scene(path, overrides).map_err(|e| invalid(e.to_string()))?.output;
     let mut policy = CheckpointPolicy::new(output.checkpoint_every, output.checkpoint_minutes())

@@ -6,8 +6,8 @@ use crate::Failure;
 use std::path::{Path, PathBuf};
 use strata::plugin::Registry;
 use strata_script::{
-    SlurmOptions, StudyError, StudyOptions, default_out, gather_study, parse_plot, run_study, run_study_job,
-    write_slurm_study,
+    JobEnd, SlurmOptions, StudyError, StudyOptions, StudyReport, default_out, gather_study, parse_plot, run_study,
+    run_study_job, write_slurm_study,
 };
 
 /// The Slurm options of `strata study`.
@@ -69,9 +69,12 @@ pub fn study(
         .map_err(|message| Failure { status: crate::exit::INVALID_INPUT, message })?;
     let out = out.unwrap_or_else(|| default_out(&script));
     let file = script.display().to_string();
-    let options = StudyOptions { script, jobs, out, plot };
+    let options = StudyOptions { script, jobs, out, plot, stop: crate::interrupt::requested };
     if slurm.slurm {
         return write_slurm(&options, slurm, registry).map_err(|e| failure(&file, e));
+    }
+    if !slurm.gather {
+        crate::interrupt::install("the summary.json of the runs and the study's tables");
     }
     let report = if slurm.gather { gather_study(&options, registry) } else { run_study(&options, registry) }
         .map_err(|e| failure(&file, e))?;
@@ -100,6 +103,9 @@ pub fn study(
     if let Some(p) = &report.plot {
         eprintln!("plot: {}", p.display());
     }
+    if report.interrupted {
+        return Err(interrupted(&report, &options.script));
+    }
     match report.exit_status() {
         0 => Ok(()),
         status => Err(Failure {
@@ -111,6 +117,23 @@ pub fn study(
                 report.csv.display()
             ),
         }),
+    }
+}
+
+/// The message of an interrupted study: what finished, and how to go on.
+fn interrupted(report: &StudyReport, script: &Path) -> Failure {
+    Failure {
+        status: crate::exit::INTERRUPTED,
+        message: format!(
+            "interrupted: {} of {} runs completed, {} failed, {} interrupted or not started (tables {}); \
+             `strata study {}` again runs those (the completed ones are kept)",
+            report.runs.iter().filter(|r| r.status == strata_script::RunStatus::Completed).count(),
+            report.runs.len(),
+            report.failed,
+            report.pending(),
+            report.csv.display(),
+            script.display()
+        ),
     }
 }
 
@@ -156,13 +179,20 @@ fn write_slurm(
     Ok(())
 }
 
-/// Runs one run of a Slurm study; exit status 1 if it failed.
+/// Runs one run of a Slurm study; exit status 1 if it failed, 130 if SIGTERM (the time limit)
+/// or SIGINT stopped it (its `run.json` then says `interrupted`, and the study's next
+/// `--slurm` writes it again).
 pub fn study_job(job: &Path, registry: impl Fn() -> Registry + Sync) -> Result<(), Failure> {
-    match run_study_job(job, registry) {
-        Ok(None) => Ok(()),
-        Ok(Some(error)) => Err(Failure {
+    crate::interrupt::install("the run's summary.json");
+    match run_study_job(job, registry, crate::interrupt::requested) {
+        Ok(JobEnd::Completed) => Ok(()),
+        Ok(JobEnd::Failed(error)) => Err(Failure {
             status: crate::exit::RUN_STOPPED,
             message: format!("{}: the run failed: {error}", job.display()),
+        }),
+        Ok(JobEnd::Interrupted(when)) => Err(Failure {
+            status: crate::exit::INTERRUPTED,
+            message: format!("{}: the run was {when}; a new `strata study --slurm` runs it again", job.display()),
         }),
         Err(e) => Err(Failure { status: e.status, message: e.message }),
     }
