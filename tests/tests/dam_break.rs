@@ -260,10 +260,12 @@ fn check(run: &FrontRun, h: f64) {
     assert!(run.mass_change < 1e-12, "stress-free area changed by {:e} unreported (relative)", run.mass_change);
     // What the remeshes change (the projection error of J, and material the alpha shape leaves
     // out: none here, nothing separates before T = 3.2) is reported and small: the volume ratio
-    // varies by the elastic strain (~1e-4) and by the stabilisation's volume offset `S(p)/G` of
-    // the total pressure law (fem/mixed_up.rs), about `ρ g h / G = 5.6e-4` at `h = a/10`, and the
-    // projection moves a fraction of it. Measured 2.2e-5 (a/10; 4.1e-6 with the incremental law,
-    // whose J did not follow the pressure); the bound 1e-4 flags a 4.5-fold growth.
+    // varies by the elastic strain (~1e-4) and by the stabilisation's volume offset of the
+    // total pressure law (fem/mixed_up.rs), of the pressure's departure from linear across a
+    // cell over G, at most `ρ g h / G = 5.6e-4` at `h = a/10`, and the projection moves a
+    // fraction of it. Measured 1.1e-5 (a/10; 2.2e-5 before the stabilisation was made
+    // consistent, 4.1e-6 with the incremental law, whose J did not follow the pressure); the
+    // bound 1e-4 flags a 9-fold growth.
     assert!(run.remeshing_mass < 1e-4, "the remeshes changed the stress-free area by {:e}", run.remeshing_mass);
     // Non-penetration: a free node deeper than 1e-3 of the mean cell size after a converged step is
     // solved again on the face (engine/contact.rs); 2e-3 h allows cells below the mean size.

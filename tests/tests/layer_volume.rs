@@ -55,12 +55,13 @@ fn the_compressed_layer_loses_the_volume_its_pressure_says() {
         // Compressed: the layer is smaller than its stress-free measure.
         assert!(predicted < 0.0 && change < 0.0, "K = {k}: ln(A/A0) = {change:e}, <p/K> = {predicted:e}");
         // The size: the law holds in the weak nodal sense up to the stabilisation's volume
-        // offset `S(p)/G`, of the pressure change across a cell over G (`ρ0 g h / G = 3.4e-3`
-        // here), which sums to zero with the nodal weights of the pressure law but not exactly
-        // with the area weights of the cells. That part does not shrink with K. Bound: 1 % of the
-        // value (the aging of K over the 4.8 s, modulus rate 2.6e-4/s, is 0.13 %) plus 5 % of the
-        // offset scale (1.7e-4). Measured 1.45e-4 (K0, 1.3 % of the value) and 7.9e-5 (10 K0,
-        // 9 % of it).
+        // offset, of the pressure's departure from linear across a cell over G (at most
+        // `ρ0 g h / G = 3.4e-3` here), which sums to zero with the nodal weights of the pressure
+        // law but not exactly with the area weights of the cells. That part does not shrink with
+        // K. Bound: 1 % of the value (the aging of K over the 4.8 s, modulus rate 2.6e-4/s, is
+        // 0.13 %) plus 5 % of the offset scale (1.7e-4). Measured 8.7e-5 (K0, 0.8 % of the value)
+        // and 6.5e-5 (10 K0, 8 % of it); 1.45e-4 and 7.9e-5 before the stabilisation was made
+        // consistent.
         let offset_scale = DENSITY * 9.81 * SPACING / G0;
         let bound = 0.01 * predicted.abs() + 0.05 * offset_scale;
         assert!(

@@ -75,11 +75,10 @@ fn flowing_bingham_column_converges_without_cuts() {
         // deviator on the yield surface ((2/3)√3 τ0), the factor J (ρ0 g H)²/K and the
         // discretisation (1 % of ρ0 g H), in the interior (O(h) layers at the top and the bed).
         let weight = RHO * G_ACC * HEIGHT;
-        // Plus the stabilisation's consistency error for a hydrostatic pressure on the irregular
-        // cells of a remeshed grid, `0.5 ρ0 g h` (measured and argued first order in
-        // pfem_remeshing.rs `stabilisation_error`; 106 Pa here at τ0 = 5).
-        let bound =
-            2.0 / 3.0 * 3f64.sqrt() * tau0 + weight * weight / BULK + 0.01 * weight + 0.5 * RHO * G_ACC * SPACING;
+        // The consistent stabilisation of the remeshed domain adds nothing for a hydrostatic
+        // pressure (fem/mixed_up.rs; the plain Dohrmann–Bochev term measured 106 Pa here at
+        // τ0 = 5, beyond this bound).
+        let bound = 2.0 / 3.0 * 3f64.sqrt() * tau0 + weight * weight / BULK + 0.01 * weight;
         let worst = sim
             .initial_positions
             .iter()
@@ -87,6 +86,7 @@ fn flowing_bingham_column_converges_without_cuts() {
             .filter(|(_, x0)| x0.y >= 2.0 * SPACING && x0.y <= HEIGHT - 2.0 * SPACING)
             .map(|(node, x0)| (sim.pressure[node] + RHO * G_ACC * (HEIGHT - x0.y)).abs())
             .fold(0.0, f64::max);
+        eprintln!("τ0 = {tau0}: largest interior |p + ρ0 g (H - Y)| = {worst:.3e} Pa (bound {bound:.3e} Pa)");
         assert!(worst < bound, "τ0 = {tau0}: pressure off the hydrostatic closed form by {worst} Pa (bound {bound})");
     }
 }

@@ -144,11 +144,12 @@ fn hydrostatic_column_stays_at_rest_over_many_remeshes() {
     // Closed form, interior nodes (at least 2h from the top and the bed, where the lumped
     // gravity and the pressure stabilisation of the linear elements make O(h) boundary-layer
     // errors). Bound: 2ε ρ0 g H (ε ≈ 8e-4, the factor J and the finite-strain terms) plus
-    // 1 % of ρ0 g H for the discretisation, plus the stabilisation's consistency error on the
-    // irregular cells of a remeshed grid, [`stabilisation_error`].
+    // 1 % of ρ0 g H for the discretisation. The consistent stabilisation of the total pressure
+    // law (fem/mixed_up.rs) does not see a linear pressure, so nothing is added for it: measured
+    // 7.4 Pa; the plain Dohrmann–Bochev term measured 118 Pa here, [`projection_error`].
     let weight = RHO * G_ACC * COLUMN_HEIGHT;
     let constrained = BULK + 4.0 * SHEAR / 3.0;
-    let bound = 2.0 * weight / constrained * weight + 0.01 * weight + stabilisation_error();
+    let bound = 2.0 * weight / constrained * weight + 0.01 * weight;
     let mut worst = 0.0f64;
     for (node, x0) in sim.initial_positions.iter().enumerate() {
         if x0.y < 2.0 * SPACING || x0.y > COLUMN_HEIGHT - 2.0 * SPACING {
@@ -183,9 +184,9 @@ fn hydrostatic_column_stays_at_rest_over_many_remeshes() {
     );
     // The first remesh replaces the alternating diagonals of the structured mesh by the
     // Delaunay choice and carries the states by nearest neighbour: a change of the
-    // discretisation, of the size of its error: 1 % of the scales plus the stabilisation's
-    // error on irregular cells and its jitter (measured 8.7e-6 m, 5 % of |u|, and 129 Pa; 0.2 %
-    // and 0.1 % with the incremental pressure law, which froze the offsets of the first mesh).
+    // discretisation, of the size of its error: 1 % of the scales plus the error of the
+    // reference itself, whose incremental law keeps the Dohrmann–Bochev offset of its first
+    // step, [`projection_error`] (measured 5.3e-6 m, 3 % of |u|, and 120 Pa).
     let jitter_u = RHO * G_ACC * SPACING * SPACING / SHEAR;
     assert!(
         offset.0 < 1e-2 * u_scale + jitter_u,
@@ -193,35 +194,38 @@ fn hydrostatic_column_stays_at_rest_over_many_remeshes() {
         offset.0
     );
     assert!(
-        offset.1 < 1e-2 * weight + stabilisation_error(),
+        offset.1 < 1e-2 * weight + projection_error(),
         "pressure differs from the run without remeshing by {} Pa",
         offset.1
     );
     assert_rest_jitter_bounded(drift);
 }
 
-/// The consistency error of the pressure stabilisation for a hydrostatic pressure on the
-/// irregular cells of a remeshed grid, Pa. The Dohrmann–Bochev term of the total pressure law
-/// (fem/mixed_up.rs) gives a node the volume offset `S(p)_a/G`; for a linear `p` it is
-/// `∇p·Σ_c (x_a − x_c) V_c/(12 G)` over the node's cells, which cancels on the symmetric patches
-/// of the structured start and leaves `O(ρ0 g h)` of pressure on Delaunay patches. Measured
-/// (largest interior error, elastic column): 118 Pa at `h = 0.02` (0.29 `ρ0 g h`) and 64 Pa at
-/// `h = 0.01` (0.31 `ρ0 g h`): first order, as argued. Bound `0.5 ρ0 g h`.
-fn stabilisation_error() -> f64 {
+/// The consistency error of the plain Dohrmann–Bochev stabilisation (the polynomial pressure
+/// projection) for a hydrostatic pressure, Pa: it gives a node the volume offset `S(p)_a/G`; for
+/// a linear `p` it is `∇p·Σ_c (x_a − x_c) V_c/(12 G)` over the node's cells, which cancels on
+/// symmetric interior patches and leaves `O(ρ0 g h)` of pressure on Delaunay patches and at
+/// boundaries. Measured (largest interior error of the remeshed elastic column before the total
+/// law's stabilisation was made consistent): 118 Pa at `h = 0.02` (0.29 `ρ0 g h`) and 64 Pa at
+/// `h = 0.01` (0.31 `ρ0 g h`): first order, as argued. Bound `0.5 ρ0 g h`. The Lagrangian
+/// reference run still carries it (its incremental law is exact while moduli age).
+fn projection_error() -> f64 {
     0.5 * RHO * G_ACC * SPACING
 }
 
-/// At rest a remeshed column does not stay still to the Newton tolerance: each remesh
-/// re-triangulates near-cocircular particles (the structured grid's squares), a flipped diagonal
-/// changes the stabilisation's volume offset `S(p)/G` of its nodes, and the particles move to
-/// the new offset. The motion is a bounded jitter, not a drift (measured from step 10: |Δu|
-/// 4.4e-5 m and |Δp| 200 Pa after 20 remeshes, 5.5e-5 m and 158 Pa after 110). Bounds: the
-/// pressure change across a cell, `ρ0 g h` (406 Pa), and the displacement by which the offset of
-/// that pressure change moves a cell, `ρ0 g h² / G` (8.1e-5 m).
+/// At rest a remeshed column stays still: each remesh re-triangulates near-cocircular particles
+/// (the structured grid's squares) and flips diagonals, but the consistent stabilisation of a
+/// linear pressure is zero on any triangulation, so what is left is the nearest-neighbour
+/// transfer of the states and the lag of the projected gradient (measured from step 10 to 30:
+/// |Δu| 7.7e-8 m and |Δp| 1.5 Pa elastic, 2.8e-7 m and 6.5 Pa viscoplastic). With the plain
+/// Dohrmann–Bochev term every flipped diagonal changed the offset `S(p)/G` of its nodes and the
+/// particles jittered by 4.4e-5 m and 200 Pa. Bounds: 5 % of that jitter's scales, the pressure
+/// change across a cell `ρ0 g h` (406 Pa) and the displacement its offset gives a cell,
+/// `ρ0 g h² / G` (8.1e-5 m): 20 Pa and 4.1e-6 m.
 fn assert_rest_jitter_bounded((du, dp): (f64, f64)) {
     let cell_pressure = RHO * G_ACC * SPACING;
-    assert!(du < cell_pressure * SPACING / SHEAR, "displacement drifted by {du} m over the remeshes");
-    assert!(dp < cell_pressure, "pressure drifted by {dp} Pa over the remeshes");
+    assert!(du < 0.05 * cell_pressure * SPACING / SHEAR, "displacement drifted by {du} m over the remeshes");
+    assert!(dp < 0.05 * cell_pressure, "pressure drifted by {dp} Pa over the remeshes");
 }
 
 const BLOCK_SIZE: f64 = 0.2;
@@ -319,10 +323,11 @@ fn slumping_bingham_block_keeps_its_area_through_remeshing() {
     // where J stays the cell's det F) they accumulate to cell J in [0.77, 1.29] (measured: the
     // test requires a spread above 0.1, so it sees whether the contrast is real). With the
     // remesher the volume state is the nodal density of engine/volume.rs: cell J in
-    // [0.992, 1.013] (measured): the elastic strain plus the stabilisation's volume offset
-    // `S(p)/G` of the total pressure law (fem/mixed_up.rs), of the pressure change across a cell
-    // over `G`, `ρ0 g h / G = 4.1e-3`. The bound `|ln J| < 5 ρ0 g h / G` (2e-2) leaves 1.6 times
-    // the measured spread; the incremental law's accumulated offsets measured [0.997, 1.005] here
+    // [0.993, 1.011] (measured; [0.992, 1.013] before the stabilisation was made consistent):
+    // the elastic strain plus the stabilisation's volume offset of the total pressure law
+    // (fem/mixed_up.rs), of the pressure's departure from linear across a cell over `G`, at most
+    // `ρ0 g h / G = 4.1e-3`. The bound `|ln J| < 5 ρ0 g h / G` (2e-2) leaves 1.8 times the
+    // measured spread; the incremental law's accumulated offsets measured [0.997, 1.005] here
     // but 1.85e-2 in the flow of pfem_flows.rs.
     let (plain_min, plain_max, _) = reference_volume(&plain);
     assert!(plain_max - plain_min > 0.1, "the Lagrangian block's cell J spread by only {}", plain_max - plain_min);
@@ -348,8 +353,8 @@ const FLUID_STEPS: usize = 30;
 /// Once the overstress has relaxed (time constant `η/G = 1e-4 s`, a thousandth of a step), the
 /// deviator is at most `q = √3 τ0`, so in uniaxial strain `|σ_m - σ_yy| ≤ (2/3) q` and the pressure
 /// is hydrostatic: `p = J σ_m = -ρ0 g (H - Y)` up to `(2/3)√3 τ0 = 11.5 Pa`, the factor `J`
-/// (`ε ρ0 g H`, `ε ≤ ρ0 g H / K = 8e-4`) and the discretisation (1 % of `ρ0 g H` and the
-/// stabilisation's consistency error, as for the elastic column). Remeshing at every step must
+/// (`ε ρ0 g H`, `ε ≤ ρ0 g H / K = 8e-4`) and the discretisation (1 % of `ρ0 g H`, as for the
+/// elastic column; measured 24 Pa in all). Remeshing at every step must
 /// not make it drift: from step 10 on the state is at rest up to the jitter of the elastic
 /// column.
 #[test]
@@ -358,7 +363,7 @@ fn viscoplastic_column_is_hydrostatic_and_does_not_drift() {
     let (early, _) = column_of(FLUID_TAU0, true, 10);
     assert_eq!(reports.iter().filter(|r| r.remesh.is_some()).count(), FLUID_STEPS - 1);
     let weight = RHO * G_ACC * COLUMN_HEIGHT;
-    let bound = 2.0 / 3.0 * 3f64.sqrt() * FLUID_TAU0 + weight * weight / BULK + 0.01 * weight + stabilisation_error();
+    let bound = 2.0 / 3.0 * 3f64.sqrt() * FLUID_TAU0 + weight * weight / BULK + 0.01 * weight;
     let mut worst = 0.0f64;
     for (node, x0) in sim.initial_positions.iter().enumerate() {
         // Interior nodes, as for the elastic column (O(h) boundary layers at the top and bed).

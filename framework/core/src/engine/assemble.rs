@@ -3,7 +3,7 @@
 
 use super::simulation::Simulation;
 use super::stats::Phase;
-use crate::fem::mixed_up::{MAX_POINT_DOFS, PointState, PressureLaw, point_residual};
+use crate::fem::mixed_up::{MAX_POINT_DOFS, PointState, point_residual};
 use crate::fem::stress_points::MAX_PATCH_NODES;
 use crate::mesh::facet_normal;
 use crate::model::Neumann;
@@ -170,7 +170,7 @@ impl Simulation {
         }
         let stabilize = self.model.formulation.pressure_stabilization;
         // A remeshed domain has no lasting cells for the incremental law to sum over.
-        let pressure_law = if self.plugins.remesher.is_some() { PressureLaw::Total } else { PressureLaw::Incremental };
+        let pressure_law = self.pressure_law();
         let n_points = self.points.len();
         let mut batch_res = vec![0.0; BATCH * MAX_POINT_DOFS];
         let mut batch_mat = vec![0.0; if want_tangent { BATCH * MAX_POINT_DOFS * MAX_POINT_DOFS } else { 0 }];

@@ -4,6 +4,7 @@ use super::condensation::Condensation;
 use super::settings::NewtonSettings;
 use super::stats::{PhaseTimes, RunCounters};
 use super::system::LinearSystem;
+use crate::fem::mixed_up::PressureLaw;
 use crate::fem::stress_points::{PointGeometry, StressPoints};
 use crate::model::{Model, Prescribed};
 use crate::plugin::LinearSolver;
@@ -307,11 +308,25 @@ impl Simulation {
         Scales { length, force: shear * length.powi(dim - 1), pressure: shear, volume: length.powi(dim) }
     }
 
-    /// Recomputes the start-of-step geometry of every stress point from the current node positions.
+    /// The pressure law of the mixed kernel: total on a remeshed domain, incremental on a
+    /// Lagrangian mesh (fem/mixed_up.rs).
+    pub(crate) fn pressure_law(&self) -> PressureLaw {
+        if self.plugins.remesher.is_some() { PressureLaw::Total } else { PressureLaw::Incremental }
+    }
+
+    /// Recomputes the start-of-step geometry of every stress point from the current node
+    /// positions; under the total pressure law with the reference gradients of the start-of-step
+    /// pressure `p_n` (the lagged projection of the consistent stabilisation, fem/mixed_up.rs).
     pub(crate) fn update_geometry(&mut self) -> Result<(), String> {
         let mesh = &self.model.mesh;
+        let stabilized = self.model.formulation.pressure_stabilization && self.pressure_law() == PressureLaw::Total;
+        let reference = if stabilized {
+            Some(crate::fem::pressure_projection::reference_gradients(mesh, &mesh.nodes, &self.pressure)?)
+        } else {
+            None
+        };
         self.geometry = (0..self.points.len())
-            .map(|k| self.points.geometry(k, mesh, &mesh.nodes, self.jacobian[k]))
+            .map(|k| self.points.geometry(k, mesh, &mesh.nodes, self.jacobian[k], reference.as_deref()))
             .collect::<Result<_, _>>()?;
         self.cell_gradients = if self.points.kind == crate::fem::stress_points::GradientKind::Smoothed {
             (0..mesh.n_cells())
@@ -380,7 +395,7 @@ impl Simulation {
             let nodes = self.points.nodes(k);
             let p: Vec<f64> = nodes.iter().map(|&n| self.pressure[n]).collect();
             // The start-of-step weights of the next step are the end-of-step weights of this one.
-            let weights = self.points.geometry(k, &self.model.mesh, &self.model.mesh.nodes, self.jacobian[k]);
+            let weights = self.points.geometry(k, &self.model.mesh, &self.model.mesh.nodes, self.jacobian[k], None);
             let g = weights.expect("a committed state has no inverted cell (the stress update rejects det f <= 0)");
             crate::fem::mixed_up::mean_pressure(&g.pressure_weights[..nodes.len()], &p)
         };

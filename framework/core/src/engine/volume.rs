@@ -148,8 +148,9 @@ mod tests {
             mesh.cell_block[c] = usize::from(x > 1.0);
         }
         let points = StressPoints::new(&mesh, kind);
-        let geometry: Vec<PointGeometry> =
-            (0..points.len()).map(|k| points.geometry(k, &mesh, &mesh.nodes, 1.0).expect("valid cells")).collect();
+        let geometry: Vec<PointGeometry> = (0..points.len())
+            .map(|k| points.geometry(k, &mesh, &mesh.nodes, 1.0, None).expect("valid cells"))
+            .collect();
         let mut block_points = vec![Vec::new(); 2];
         for k in 0..points.len() {
             block_points[points.block[k]].push(k);

@@ -40,17 +40,36 @@
 //! while the incremental law constrains the mean of its log. The incremental form never restores
 //! the agreement of pressure and state once one of these has broken it, and the errors
 //! accumulated: example 02's compressed layer ended with `⟨ln J⟩ = +0.16 %` while its pressure
-//! said `⟨p/K⟩ = −1.3 %`. In the total form each is corrected in the step after it arises, and
-//! what is left is the stabilisation's compliance `S(p)/μ`, a volume offset of about
-//! `|p − Π0 p|/μ` (the pressure's variation across a cell over `G`) that does not accumulate.
+//! said `⟨p/K⟩ = −1.3 %`. In the total form each is corrected in the step after it arises.
 //! The stabilisation is total with it (with a total law and an incremental `S`, a held state
 //! would lose its stabilisation). The Lagrangian mesh keeps the incremental form: there the two
 //! agree, and the incremental one stays exact while the moduli age (`S` at the `μ` of each
 //! increment).
 //!
+//! **The total stabilisation is made consistent.** On linear cells `p − Π0 p = ∇p_e·(x − x_e)`,
+//! so `S(p, q) = Σ_e (1/μ) ∇q_e · I_e ∇p_e` with `I_e = ∫_e (x − x_e) ⊗ (x − x_e) dV_0`: a
+//! cell-wise Laplacian that penalises every pressure gradient, the hydrostatic one too. Applied to
+//! the total pressure it offsets the volume state by `S(p)/μ`, about `ρ g h / G` under gravity
+//! (1.3e-4 on the Bingham block, six times the elastic `ρ g H / K`), and the pressure by about
+//! `ρ g h / 2` (tests/tests/pfem_remeshing.rs measured 118 Pa at `h = 0.02 m`), with a jitter at
+//! rest as every remesh changes `I_e`. The stabilisation therefore acts on the part of the
+//! gradient that the continuous projection of the gradient does not reproduce (orthogonal
+//! subscales, Codina 2000): `S_c(p, q) = Σ_e (1/μ) ∇q_e · I_e (∇p_e − ξ̄_e)`, with the reference
+//! gradient `ξ̄_e` the cell mean of the lumped `L2` projection of `∇p_n` onto continuous linear
+//! fields (fem/pressure_projection.rs), taken from the start-of-step pressure on the
+//! start-of-step mesh (lagged, so the tangent keeps `K_pp = −M/K − S/μ` and Newton its rate).
+//! In the residual it is the offset `o_a` of [`crate::fem::stress_points::PointGeometry`]:
+//! `R_p,a = V_0 w_a p_law/K − Σ_b (M_ab/K + S_ab/μ) p_b + o_a/μ`. A pressure that is linear over
+//! the mesh (hydrostatic at rest) has `ξ̄_e = ∇p_e` in every cell, so `S_c = 0` and `p = p_law`
+//! exactly; a cell-to-cell oscillation has `ξ̄_e ≪ ∇p_e` and keeps its full stabilisation. In a
+//! flow the lag leaves `S(p − p_n)`-sized terms, the increment's own stabilisation. On the
+//! Bingham block (tests/tests/pfem_flows.rs) it also brought the fronts of the 24 × 17 and
+//! 48 × 34 meshes together (0.15 s: 0.86 % against 1.6 %).
+//!
 //! The tangent is the exact linearisation: `K_uu = ∫ B_aᵀ c_mixed B_b + (∇N_a · τ_mixed ∇N_b) I`
 //! with `c_mixed = c - ⅓ I ⊗ (Iᵀc + 2τ) + (⅔ tr τ - 2p) 𝕀` (the Lie derivative of `dev τ + p I`),
-//! `K_up = V_0 ∇N_a w_b`, `K_pp = -M/K - S/μ`, and `K_pu = K_upᵀ` for the incremental law. For the
+//! `K_up = V_0 ∇N_a w_b`, `K_pp = -M/K - S/μ` (the offset `o` is data of the step), and
+//! `K_pu = K_upᵀ` for the incremental law. For the
 //! total law `K_pu = V_0 w_a (Iᵀc + 2τ)·B_b / (3K)` (`δ tr τ = (Iᵀc + 2τ) : δε`, the row already in
 //! `c_mixed`); a law whose volumetric response is `K ln J_e` with isochoric flow (log-strain
 //! elasticity, the fresh-concrete law with von Mises) has `Iᵀc + 2τ = 3K I`, and the tangent is
@@ -96,7 +115,8 @@ pub struct PointState<'a> {
 pub enum PressureLaw {
     /// `∫ N_a [ln det f − Δp/K] dV_0 − S(Δp)_a`: on a mesh that keeps its connectivity.
     Incremental,
-    /// `∫ N_a (p_law − p)/K dV_0 − S(p)_a`: on a remeshed domain.
+    /// `∫ N_a (p_law − p)/K dV_0 − [S(p)_a − o_a]`: on a remeshed domain, with the consistent
+    /// stabilisation (offset `o` of [`crate::fem::stress_points::PointGeometry`]).
     Total,
 }
 
@@ -141,7 +161,8 @@ pub fn point_residual(point: &PointState<'_>, residual: &mut [f64], tangent: Opt
         PressureLaw::Total => (point.kirchhoff_stress.trace() / 3.0 * inv_k, &[0.0; MAX_PATCH_NODES][..npatch]),
     };
     for a in 0..npatch {
-        let mut r = v0 * weights[a] * volume;
+        // The offset is zero but in the total form (consistent stabilisation, module docs).
+        let mut r = v0 * weights[a] * volume + inv_mu * geo.stabilization_offset[a];
         for b in 0..npatch {
             r -= pressure_stiffness(a, b) * (point.pressure[b] - reference_pressure[b]);
         }

@@ -3,6 +3,7 @@
 
 pub mod dofs;
 pub mod mixed_up;
+pub mod pressure_projection;
 pub mod recovery;
 pub mod simplex;
 pub mod stress_points;

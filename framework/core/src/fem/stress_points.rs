@@ -76,6 +76,11 @@ pub struct PointGeometry {
     pub pressure_mass: [[f64; MAX_PATCH_NODES]; MAX_PATCH_NODES],
     /// `∫ (N_a - Π0 N_a)(N_b - Π0 N_b) dV_0`, `Π0` the mean over each cell (Dohrmann–Bochev).
     pub stabilization: [[f64; MAX_PATCH_NODES]; MAX_PATCH_NODES],
+    /// `o_a = ∫ (N_a - Π0 N_a) ξ̄_e·(x - x_e) dV_0`: the stabilisation form applied to the field
+    /// that is linear in each cell `e` with the cell's reference gradient `ξ̄_e`
+    /// (fem/pressure_projection.rs; `x_e` the centroid), so that `Σ_b S_ab p_b − o_a` is the
+    /// consistent stabilisation of fem/mixed_up.rs. Zero when no reference gradients are given.
+    pub stabilization_offset: [f64; MAX_PATCH_NODES],
 }
 
 /// The stress points of one mesh connectivity.
@@ -212,8 +217,16 @@ impl StressPoints {
         nodes.iter().map(|&n| x[n]).sum::<Vector3<f64>>() / nodes.len() as f64
     }
 
-    /// Geometry of point `k` at coordinates `x` with volume ratio `jacobian` (`J_n`).
-    pub fn geometry(&self, k: usize, mesh: &Mesh, x: &[Vector3<f64>], jacobian: f64) -> Result<PointGeometry, String> {
+    /// Geometry of point `k` at coordinates `x` with volume ratio `jacobian` (`J_n`), and the
+    /// stabilisation offset of the cells' `reference_gradients` (by cell; `None`: zero).
+    pub fn geometry(
+        &self,
+        k: usize,
+        mesh: &Mesh,
+        x: &[Vector3<f64>],
+        jacobian: f64,
+        reference_gradients: Option<&[Vector3<f64>]>,
+    ) -> Result<PointGeometry, String> {
         let dim = self.dim;
         let npc = dim + 1;
         let patch = self.nodes(k);
@@ -223,6 +236,7 @@ impl StressPoints {
             pressure_weights: [0.0; MAX_PATCH_NODES],
             pressure_mass: [[0.0; MAX_PATCH_NODES]; MAX_PATCH_NODES],
             stabilization: [[0.0; MAX_PATCH_NODES]; MAX_PATCH_NODES],
+            stabilization_offset: [0.0; MAX_PATCH_NODES],
         };
         let mut measure = 0.0;
         let centroid_value = 1.0 / npc as f64;
@@ -258,6 +272,13 @@ impl StressPoints {
             measure += v_s;
             let sums: Vec<f64> = (0..npc).map(|m| (0..npc).map(|i| vertex_values[i][m]).sum()).collect();
             let quad = v_s / (npc * (npc + 1)) as f64;
+            // ξ̄_e·(x_l − x_e) at the cell's nodes: S annihilates constants, so the centroid only
+            // keeps the products small.
+            let centroid = xc[..npc].iter().sum::<Vector3<f64>>() / npc as f64;
+            let reference: [f64; 4] = match reference_gradients {
+                Some(xi) => std::array::from_fn(|l| if l < npc { xi[part.cell].dot(&(xc[l] - centroid)) } else { 0.0 }),
+                None => [0.0; 4],
+            };
             for m in 0..npc {
                 let a = local_to_patch[m];
                 g.gradients_n[a] += grads[m] * v_s;
@@ -270,7 +291,9 @@ impl StressPoints {
                     let dot_shifted: f64 = (0..npc)
                         .map(|i| (vertex_values[i][m] - centroid_value) * (vertex_values[i][l] - centroid_value))
                         .sum();
-                    g.stabilization[a][b] += quad * (dot_shifted + (sums[m] - 1.0) * (sums[l] - 1.0));
+                    let s_ml = quad * (dot_shifted + (sums[m] - 1.0) * (sums[l] - 1.0));
+                    g.stabilization[a][b] += s_ml;
+                    g.stabilization_offset[a] += s_ml * reference[l];
                 }
             }
         }
@@ -281,6 +304,7 @@ impl StressPoints {
                 g.pressure_mass[a][b] /= jacobian;
                 g.stabilization[a][b] /= jacobian;
             }
+            g.stabilization_offset[a] /= jacobian;
         }
         g.reference_measure = measure / jacobian;
         Ok(g)
@@ -355,7 +379,7 @@ mod tests {
                 let points = StressPoints::new(&mesh, kind);
                 let mut sum = 0.0;
                 for k in 0..points.len() {
-                    let g = points.geometry(k, &mesh, &mesh.nodes, 1.0).unwrap();
+                    let g = points.geometry(k, &mesh, &mesh.nodes, 1.0, None).unwrap();
                     let n = points.nodes(k).len();
                     sum += g.reference_measure;
                     let w: f64 = g.pressure_weights[..n].iter().sum();
@@ -373,6 +397,40 @@ mod tests {
         }
     }
 
+    /// The stabilisation offset is the stabilisation of the cell-wise linear reference field: for a
+    /// pressure linear over the mesh and its own gradient as every cell's reference gradient,
+    /// `Σ_b S_ab p_b = o_a` at every point of both layouts, 2D and 3D, so the consistent
+    /// stabilisation `S p − o` vanishes (tolerance: round-off, 1e-12 of `|S| |p|`). With no
+    /// reference gradients the offset is zero.
+    #[test]
+    fn the_offset_cancels_the_stabilisation_of_a_linear_pressure() {
+        let grad = Vector3::new(-0.4, 2.3, 1.1);
+        for mesh in meshes() {
+            let g = if mesh.dim == 2 { Vector3::new(grad.x, grad.y, 0.0) } else { grad };
+            let reference = vec![g; mesh.n_cells()];
+            let p: Vec<f64> = mesh.nodes.iter().map(|x| 5.0 + g.dot(x)).collect();
+            for kind in [GradientKind::Cell, GradientKind::Smoothed] {
+                let points = StressPoints::new(&mesh, kind);
+                for k in 0..points.len() {
+                    let geo = points.geometry(k, &mesh, &mesh.nodes, 1.3, Some(&reference)).unwrap();
+                    let plain = points.geometry(k, &mesh, &mesh.nodes, 1.3, None).unwrap();
+                    let nodes = points.nodes(k);
+                    for a in 0..nodes.len() {
+                        let sp: f64 = nodes.iter().enumerate().map(|(b, &n)| geo.stabilization[a][b] * p[n]).sum();
+                        let scale: f64 = (0..nodes.len()).map(|b| geo.stabilization[a][b].abs()).sum::<f64>() * 8.0;
+                        assert!(
+                            (sp - geo.stabilization_offset[a]).abs() < 1e-12 * scale,
+                            "{kind:?} point {k}: {sp} vs {}",
+                            geo.stabilization_offset[a]
+                        );
+                        assert!(sp.abs() > 1e-6 * scale, "{kind:?} point {k}: the test field is not stabilised at all");
+                        assert_eq!(plain.stabilization_offset[a], 0.0);
+                    }
+                }
+            }
+        }
+    }
+
     /// Smoothed gradients reproduce linear fields exactly (`Σ_a (g·x_a) ∇N_a = g`, each cell
     /// gradient does and the average is convex), and `Σ_k V_k ∇N_k,a = Σ_e V_e ∇N_e,a`
     /// (the smoothing redistributes, it does not change, the integral of each gradient).
@@ -384,7 +442,7 @@ mod tests {
             let points = StressPoints::new(&mesh, GradientKind::Smoothed);
             let mut integral = vec![Vector3::zeros(); mesh.n_nodes()];
             for k in 0..points.len() {
-                let g = points.geometry(k, &mesh, &mesh.nodes, 1.0).unwrap();
+                let g = points.geometry(k, &mesh, &mesh.nodes, 1.0, None).unwrap();
                 let mut rec = Vector3::zeros();
                 for (a, &n) in points.nodes(k).iter().enumerate() {
                     rec += g.gradients_n[a] * grad.dot(&mesh.nodes[n]);
@@ -413,7 +471,7 @@ mod tests {
         for mesh in meshes() {
             let points = StressPoints::new(&mesh, GradientKind::Cell);
             let npc = mesh.nodes_per_cell();
-            let g = points.geometry(0, &mesh, &mesh.nodes, 2.0).unwrap();
+            let g = points.geometry(0, &mesh, &mesh.nodes, 2.0, None).unwrap();
             let v = mesh.cell_measure(0, &mesh.nodes) / 2.0;
             for a in 0..npc {
                 assert!((g.pressure_weights[a] - 1.0 / npc as f64).abs() < 1e-14);
