@@ -304,12 +304,18 @@ fn refined_dam_break_is_resolved() {
 /// **Known failure, kept as the reproducer.** At `t = 0.10 s` a step failed at every size down to
 /// 3e-5 s with cells inverting inside the surge: a cut attempt after a remesh restored the
 /// contact set in the node numbering from before the remesh, so that interior nodes were held on
-/// the obstacles (fixed in engine/step.rs). Now the run passes that point; from `t ≈ 0.15 s`
-/// (`T ≈ 2.8`) the tip, whose bottom particles the bed stops, throws up a splash whose cells
-/// invert at the 2 ms step, and the steps are cut to 3e-5 s at every step (measured to
-/// `t = 0.153 s` with the CLI, 77 cuts in 150 steps; not run to its end at `T = 3.2`).
+/// the obstacles (fixed in engine/step.rs). Then, from `t ≈ 0.15 s`, the splash thrown up by the
+/// tip inverted cells at every 2 ms step (77 cuts in 150 steps). With the consistent pressure
+/// stabilisation (fem/mixed_up.rs) the run goes to its end at `T = 3.2` in 87 steps without a
+/// cut, and the front follows Martin & Moyce within −5.5 % to +2.8 % (after the time-origin
+/// shift). What fails now is the area: the remeshes add 9.7 % of it (13.8 % with
+/// `alpha_shape = auto`), steadily from `t = 0.044 s`, about 2e-3 every few steps: the bed
+/// holds the tip's bottom particles, the fluid above overruns them and lands on the bed ahead,
+/// and the remesh closes the wedge of air between (the no-slip layer is one cell, ten times
+/// the physical boundary layer, so the discrete front rolls over a stuck row instead of
+/// advancing its contact line). The mass check reports it, as it must; the bound 1.5e-3 stands.
 #[test]
-#[ignore = "known failure: steps cut to 3e-5 s from t = 0.15 s; cargo test --release -p strata-tests --test dam_break no_slip -- --ignored"]
+#[ignore = "known failure: the remeshes close the air wedge under the overrunning front (+9.7 % area); cargo test --release -p strata-tests --test dam_break no_slip -- --ignored"]
 fn no_slip_dam_break_front_follows_martin_and_moyce() {
     let run = dam_break_on(10, 2.0e-3, ContactKind::Sticking);
     run.print("a/10, dt 2 ms, no slip");
