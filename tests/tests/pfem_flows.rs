@@ -215,10 +215,11 @@ impl FlowRun {
     fn check(&self, remeshing_mass: f64, cuts: usize) {
         let hydrostatic = RHO * G_ACC * HEIGHT;
         let estimate = hydrostatic + RHO * self.speed.powi(2) + 2.0 * TAU0;
-        // Interior (two spacings from the walls): measured 1.03e4 Pa (24 × 17) and 1.46e4 Pa
-        // (48 × 34), 1.5 and 2.15 times the hydrostatic plus dynamic estimate (6.8e3 Pa): the
-        // impact pulses below reach into the block. (1.7e4 Pa, 2.5 times, with the incremental pressure law, whose volume state
-        // drifted from the pressure.) Bound 2.5x.
+        // Interior (two spacings from the walls): measured 1.50e4 Pa (24 × 17) and 1.46e4 Pa
+        // (48 × 34), 2.0 and 2.1 times the hydrostatic plus dynamic estimate (7.5e3 and 6.3e3
+        // Pa): the impact pulses below reach into the block. (1.03e4 Pa on the coarse mesh
+        // before the stabilisation was made consistent; 1.7e4 Pa, 2.5 times, with the
+        // incremental pressure law, whose volume state drifted from the pressure.) Bound 2.5x.
         assert!(
             self.interior.pressure < 2.5 * estimate,
             "interior pressure {} Pa, estimate {estimate} Pa",
@@ -227,8 +228,9 @@ impl FlowRun {
         // At the walls the front folds onto the floor and particles land on it: an impact on a
         // rigid wall gives the compressible model's water-hammer pressure `ρ c v` (`c` the
         // longitudinal wave speed, `v` the normal impact velocity), which bounds the wall
-        // pressure with the largest speed (6.7e5 Pa here). Measured 7.3e4 Pa on the 24 × 17 mesh
-        // and 8.4e4 Pa on the 48 × 34 mesh (7.1e4 and 7.2e4 with the incremental pressure law):
+        // pressure with the largest speed (6.7e5 Pa here). Measured 5.6e4 Pa on the 24 × 17 mesh
+        // and 6.5e4 Pa on the 48 × 34 mesh (7.3e4 and 8.4e4 before the stabilisation was made
+        // consistent, 7.1e4 and 7.2e4 with the incremental pressure law):
         // nearly independent of the mesh, as an acoustic pressure is and a discretisation
         // artefact would not be. Checked: the physical bound, and 1e5 Pa as a regression bound
         // (the code before issue [pfem-trust] reached 1.3e5 Pa).
@@ -241,12 +243,14 @@ impl FlowRun {
             hydrostatic + water_hammer
         );
         // The volume state: the total pressure law `ln J_e = p/K` (fem/mixed_up.rs) is imposed
-        // weakly, with the Dohrmann–Bochev compliance `S(p)/G`, so a cell's `ln J` may leave
-        // `p̄/K` by up to `|p − Π0 p|/G`, bounded by the largest pressure over G (interior 1.0e-2,
-        // walls 7.3e-2); measured to 0.25 s 1.6e-3 and 4.0e-3, to 1 s 1.8e-3 and 4.0e-3
-        // (24 × 17), 2.2e-3 and 7.7e-3 (48 × 34). With the incremental law, whose compliance accumulated over the steps, it was
-        // 5.9e-3 and 1.8e-2 to 0.25 s. The cells' own det f (the per-cell J of a Lagrangian mesh)
-        // spread to ±25 % in such a flow.
+        // weakly, with the consistent stabilisation's compliance, so a cell's `ln J` may leave
+        // `p̄/K` by up to the pressure's departure from linear across a cell over G, bounded by
+        // the largest pressure over G (interior 1.5e-2, walls 5.6e-2); measured to 0.25 s 1.2e-3
+        // and 3.0e-3, to 1 s 1.4e-3 and 3.0e-3 (24 × 17), 1.6e-3 and 5.1e-3 (48 × 34); with the
+        // plain Dohrmann–Bochev term 1.8e-3 and 4.0e-3, 2.2e-3 and 7.7e-3. With the incremental
+        // law, whose compliance accumulated over the steps, it was 5.9e-3 and 1.8e-2 to 0.25 s.
+        // The cells' own det f (the per-cell J of a Lagrangian mesh) spread to ±25 % in such a
+        // flow.
         for (zone, name) in [(&self.interior, "interior"), (&self.walls, "walls")] {
             assert!(
                 zone.law_mismatch < zone.pressure / SHEAR,
@@ -266,7 +270,8 @@ impl FlowRun {
             "the remeshes changed the mass by {:e}",
             self.remeshing_mass
         );
-        // The remesher's quality floor (pfem_2d `quality_floor`, default 0.15); measured 0.40.
+        // The remesher's quality floor (pfem_2d `quality_floor`, default 0.15); measured 0.34 to
+        // 0.37.
         assert!(self.min_quality >= 0.15, "a remesh left a cell of quality {}", self.min_quality);
         assert!(self.cuts <= cuts, "{} step cuts (at most {cuts})", self.cuts);
     }
@@ -308,13 +313,14 @@ fn bingham_block_on_no_slip_walls_stays_physical() {
 /// 0.060 m; printed, not asserted.
 ///
 /// **Mesh convergence.** The fronts of the two meshes agree within 5 % at every instant:
-/// measured at most 4.1 % (t = 0.363 s: 0.474 m and 0.494 m), 3.0 % at the end (0.558 m and
-/// 0.575 m). Issue [pfem-trust] measured 1.2 % at 0.15 s and asks for that to the end, which is
-/// not reached yet.
+/// measured at most 3.3 %, 0.86 % at 0.15 s (0.3022 m and 0.3049 m), 0.13 % at 0.2 s, 1.9 % at
+/// 0.3 s (0.4420 m and 0.4504 m), 2.4 % at the end (0.560 m and 0.574 m). Before the pressure
+/// stabilisation was made consistent (fem/mixed_up.rs): 1.6 % at 0.15 s, at most 4.1 %, 3.0 %
+/// at the end. Issue [pfem-trust] asks for 1.2 % to the end: met to about 0.25 s, not after.
 ///
-/// Measured (release, both meshes, every other check passing): 24 × 17: arrest at 0.753 s,
-/// front 0.557 m, heap 0.064 m, 5 cuts; 48 × 34: arrest at 0.745 s, front 0.575 m, heap 0.059 m,
-/// no cut.
+/// Measured (test profile, one thread, both meshes, every other check passing): 24 × 17: arrest
+/// at 0.755 s, front 0.560 m, heap 0.064 m, 4 cuts; 48 × 34: arrest at 0.742 s, front 0.574 m,
+/// heap 0.059 m, no cut; 16 min for both.
 #[test]
 #[ignore = "runs to arrest on both meshes, several minutes: cargo test --release -p strata-tests --test pfem_flows -- --ignored --nocapture"]
 fn bingham_block_arrests_beyond_the_lubrication_runout_on_both_meshes() {
@@ -326,9 +332,11 @@ fn bingham_block_arrests_beyond_the_lubrication_runout_on_both_meshes() {
         let run = bingham_block(divisions, ContactKind::Sticking, 1.0, 1e-4);
         run.print(&format!("{} x {}, sticking, to arrest", divisions[0], divisions[1]));
         // Over the whole run the alpha shapes taken where the front's surface folds onto the
-        // floor take in the gaps between its particles: measured +2.6e-3 of the mass on the
-        // coarse mesh and 7.3e-4 on the fine one (reported as `remeshing_mass`); bound 5e-3.
-        // Cuts measured: 5 (24 × 17, at the landing front) and 0 (48 × 34); bound 5.
+        // floor take in the gaps between its particles: measured +3.0e-3 of the mass on the
+        // coarse mesh and 7.8e-4 on the fine one (+2.6e-3 and 7.3e-4 before the stabilisation
+        // was made consistent; reported as `remeshing_mass`); bound 5e-3, two cells' `h²/A_0`
+        // of the coarse mesh. Cuts measured: 4 (24 × 17, at the landing front; 5 before) and 0
+        // (48 × 34); bound 5.
         run.check(5e-3, 5);
         let arrest = run.arrest.expect("the kinetic energy decays to 1e-4 of its peak before t = 1 s");
         let (t, front, height, _) = *run.history.last().expect("ran");
@@ -388,10 +396,12 @@ fn early_velocities_agree_with_an_independent_pfem_code() {
 /// instant from 0.1 s, `|x_f(h/2) − x_f(h/4)|` at most 0.75 of `|x_f(h) − x_f(h/2)|` plus one
 /// fine spacing (the resolution of a front that advances by particles landing on the floor).
 /// Its cost is the 96 × 68 run (13k triangles, 300 steps; 68 min in all here, one thread, a
-/// loaded machine). Measured fronts (h, h/2, h/4), m: 0.3003, 0.3051, 0.3047 at 0.15 s; 0.3522,
-/// 0.3584, 0.3577 at 0.2 s; 0.4395, 0.4503, 0.4519 at 0.3 s: the two finer meshes agree within
-/// 0.35 % where the coarse pair differs by up to 2.4 %; the largest ratio of the checked
-/// differences 0.64.
+/// loaded machine). Measured fronts (h, h/2, h/4), m, before the pressure stabilisation was made
+/// consistent (not run again since): 0.3003, 0.3051, 0.3047 at 0.15 s; 0.3522, 0.3584, 0.3577 at
+/// 0.2 s; 0.4395, 0.4503, 0.4519 at 0.3 s: the two finer meshes agree within 0.35 % where the
+/// coarse pair differs by up to 2.4 %; the largest ratio of the checked differences 0.64. With
+/// it, the coarse pair measured 0.3022 and 0.3049 at 0.15 s, 0.3579 and 0.3583 at 0.2 s, 0.4420
+/// and 0.4504 at 0.3 s.
 #[test]
 #[ignore = "three meshes to 0.3 s, about half an hour: cargo test --release -p strata-tests --test pfem_flows converge -- --ignored --nocapture"]
 fn bingham_block_front_converges_with_the_mesh() {

@@ -16,6 +16,9 @@
 //! bit for bit like the original. The file format's rejection of truncated and corrupt files is
 //! unit-tested in `framework/core/src/output/checkpoint.rs`; here the CLI's handling of them.
 
+mod common;
+
+use common::{assert_status, history_rows, interrupt_after_rows, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -94,12 +97,7 @@ point = [0.2, 0.025, 0.2]
 
 /// A fresh, empty directory of this test alone (tests run in parallel).
 fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("strata-resume-test-{}-{test}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).expect("clear the test directory");
-    }
-    std::fs::create_dir_all(&dir).expect("create the test directory");
-    dir
+    common::temp_dir("resume", test)
 }
 
 /// `strata run SCENE` with `args` after the scene and the overrides.
@@ -115,26 +113,6 @@ fn run_command(scene: &Path, overrides: &[String], args: &[&str]) -> Command {
 /// Runs `command` to its end.
 fn output(mut command: Command) -> Output {
     command.output().expect("start the strata binary")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Asserts the exit status, printing both streams on a mismatch.
-fn assert_status(o: &Output, expected: i32) {
-    assert_eq!(
-        o.status.code(),
-        Some(expected),
-        "stdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        stderr(o)
-    );
-}
-
-/// Rows of `history.csv` in `dir` (without the header; 0 if it does not exist yet).
-fn history_rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("history.csv")).map_or(0, |t| t.matches('\n').count().saturating_sub(1))
 }
 
 /// The checkpoint files in `dir/checkpoints`, sorted.
@@ -242,19 +220,8 @@ fn interrupted_run_writes_summary_and_checkpoint_and_resumes_to_identical_result
     assert!(checkpoints(&a).is_empty(), "a short run writes no checkpoint: {:?}", checkpoints(&a));
     let rows = history_rows(&a);
 
-    let child = run_command(&scene, &overrides, &["--out", b.to_str().unwrap()])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start the strata binary");
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while history_rows(&b) < 3 {
-        assert!(Instant::now() < deadline, "no history rows after 120 s");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("run kill");
-    assert!(kill.success());
-    let interrupted = child.wait_with_output().unwrap();
+    let interrupted =
+        interrupt_after_rows(&mut run_command(&scene, &overrides, &["--out", b.to_str().unwrap()]), &b, 3);
     assert_status(&interrupted, 130);
     let text = stderr(&interrupted);
     let stopped_at = history_rows(&b);

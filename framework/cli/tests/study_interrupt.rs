@@ -5,10 +5,9 @@
 
 mod common;
 
-use common::{assert_status, stderr};
+use common::{assert_status, history_rows, interrupt_after_rows, stderr};
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
 /// Two runs of the elastic wall of example 01, coarse, with steps small enough (400 of them) that
 /// the first run is still going when the test interrupts it.
@@ -37,10 +36,6 @@ for g in [30.04e3, 60.08e3] {{
     script
 }
 
-fn history_rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("history.csv")).map_or(0, |t| t.lines().count().saturating_sub(1))
-}
-
 fn json(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
@@ -56,16 +51,8 @@ fn interrupted_study_stops_its_run_writes_its_tables_and_completes_when_run_agai
         c.arg("study").arg(&script).arg("--out").arg(&out).args(["--jobs", "1"]);
         c
     };
-    let child = study().stdout(Stdio::null()).stderr(Stdio::piped()).spawn().expect("start the strata binary");
     let first = out.join("runs/G30.04k");
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while history_rows(&first) < 3 {
-        assert!(Instant::now() < deadline, "no history rows after 120 s");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("run kill");
-    assert!(kill.success());
-    let interrupted = child.wait_with_output().unwrap();
+    let interrupted = interrupt_after_rows(&mut study(), &first, 3);
     assert_status(&interrupted, 130);
     let text = stderr(&interrupted);
     assert!(text.contains("strata: interrupt: stopping after the current step"), "{text}");
