@@ -37,6 +37,7 @@ pub fn reference_gradients(mesh: &Mesh, x: &[Vector3<f64>], pressure: &[f64]) ->
             measure[n] += v_e;
         }
     }
+    // A node of no cell (a particle that left the domain) has no value, and no cell reads one.
     let nodal: Vec<Vector3<f64>> =
         weighted.iter().zip(&measure).map(|(g, &v)| if v > 0.0 { g / v } else { Vector3::zeros() }).collect();
     Ok((0..mesh.n_cells()).map(|c| mesh.cell(c).iter().map(|&n| nodal[n]).sum::<Vector3<f64>>() / npc as f64).collect())
@@ -60,8 +61,9 @@ mod tests {
     }
 
     /// A checkerboard `p = ±1` on the nodes of a structured mesh: its cell gradients are of size
-    /// `2/h`, its reference gradients small in the interior (they cancel over each node's cells),
-    /// so the stabilisation sees almost all of the mode.
+    /// `2/h` and more, its reference gradients in the interior zero (on this mesh the gradients of
+    /// each node's cells cancel exactly, by symmetry), so the stabilisation sees all of the mode.
+    /// Tolerance: round-off of sums of `O(1/h)` terms.
     #[test]
     fn a_checkerboard_is_mostly_left_to_the_stabilisation() {
         let n = 8;
@@ -79,6 +81,6 @@ mod tests {
                 .all(|&a| (h..1.0 - h).contains(&mesh.nodes[a].x) && (h..1.0 - h).contains(&mesh.nodes[a].y))
         };
         let worst = (0..mesh.n_cells()).filter(|&c| interior(c)).map(|c| xi[c].norm()).fold(0.0, f64::max);
-        assert!(worst < 0.25 * (2.0 / h), "largest interior reference gradient {worst}, cell gradients {}", 2.0 / h);
+        assert!(worst < 1e-12 * (2.0 / h), "largest interior reference gradient {worst}, cell gradients {}", 2.0 / h);
     }
 }
