@@ -215,3 +215,115 @@ pub fn point_residual(point: &PointState<'_>, residual: &mut [f64], tangent: Opt
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::stress_points::{GradientKind, StressPoints};
+    use crate::mesh::{box_mesh, rectangle_mesh};
+
+    const SHEAR: f64 = 1.0e3;
+    const LAMBDA: f64 = 4.0e3;
+
+    /// A compressible neo-Hookean law in Kirchhoff form, stress-free at the start of the step:
+    /// `τ = G (b − I) + λ ln J I`, `b = f fᵀ`, with the spatial tangent of `L_v τ = c : d`,
+    /// `c = λ I ⊗ I + 2 (G − λ ln J) 𝕀` (Bonet & Wood, Nonlinear Continuum Mechanics, §6.4.3,
+    /// times `J`). Its mean stress is not `K ln J`, so the total law's `K_pu` is not `K_upᵀ`.
+    fn neo_hooke(f: &Matrix3<f64>) -> (Matrix3<f64>, Tangent6) {
+        let log_j = f.determinant().ln();
+        let tau = (f * f.transpose() - Matrix3::identity()) * SHEAR + Matrix3::identity() * (LAMBDA * log_j);
+        let i6 = identity_mandel();
+        let c = i6 * i6.transpose() * LAMBDA + Tangent6::identity() * (2.0 * (SHEAR - LAMBDA * log_j));
+        (tau, c)
+    }
+
+    /// Residual and tangent of point `geometry` (patch of `n` nodes) at the local unknowns `z`
+    /// (displacement increments and pressures, interleaved `a·(dim+1) + c`).
+    fn evaluate(dim: usize, geometry: &PointGeometry, z: &[f64], law: PressureLaw) -> (Vec<f64>, Vec<f64>) {
+        let per = dim + 1;
+        let n = z.len() / per;
+        let mut f = Matrix3::identity();
+        for a in 0..n {
+            for i in 0..dim {
+                for j in 0..dim {
+                    f[(i, j)] += z[a * per + i] * geometry.gradients_n[a][j];
+                }
+            }
+        }
+        let (tau, c) = neo_hooke(&f);
+        let f_inv_t = f.try_inverse().expect("a valid test deformation").transpose();
+        let gradients: Vec<Vector3<f64>> = (0..n).map(|a| f_inv_t * geometry.gradients_n[a]).collect();
+        let pressure: Vec<f64> = (0..n).map(|a| z[a * per + dim]).collect();
+        let pressure_n: Vec<f64> = (0..n).map(|a| 0.3 * pressure[a] - 20.0).collect();
+        let state = PointState {
+            dim,
+            gradients: &gradients,
+            geometry,
+            log_det_f: f.determinant().ln(),
+            kirchhoff_stress: &tau,
+            tangent: &c,
+            pressure: &pressure,
+            pressure_n: &pressure_n,
+            bulk_modulus: LAMBDA + 2.0 * SHEAR / 3.0,
+            stabilization_modulus: Some(SHEAR),
+            pressure_law: law,
+        };
+        let mut residual = vec![0.0; z.len()];
+        let mut tangent = vec![0.0; z.len() * z.len()];
+        point_residual(&state, &mut residual, Some(&mut tangent));
+        (residual, tangent)
+    }
+
+    /// The kernel's tangent is the derivative of its residual: central differences of every
+    /// local unknown (step `1e-6` of a displacement of ~0.1 and of a pressure of ~100 Pa) at a
+    /// 10 %-strain state with pressures, for both pressure laws and both gradient layouts, 2D
+    /// and 3D, with the stabilisation and its offset. Tolerance `1e-6` of the tangent's largest
+    /// entry: the truncation error of the differences is `O(step²)` of third derivatives of
+    /// size one, the round-off `eps/step ≈ 1e-10` of the residual's size.
+    #[test]
+    fn the_tangent_is_the_derivative_of_the_residual() {
+        let meshes = [rectangle_mesh([0.0, 0.0], [1.0, 0.8], [2, 1]), box_mesh([0.0; 3], [1.0, 0.8, 0.6], [1, 1, 1])];
+        for mesh in &meshes {
+            let dim = mesh.dim;
+            let per = dim + 1;
+            let reference: Vec<Vector3<f64>> =
+                (0..mesh.n_cells()).map(|c| Vector3::new(30.0, -50.0, 10.0 + c as f64)).collect();
+            for kind in [GradientKind::Cell, GradientKind::Smoothed] {
+                let points = StressPoints::new(mesh, kind);
+                let k = (0..points.len()).max_by_key(|&k| points.nodes(k).len()).expect("points");
+                let geometry = points.geometry(k, mesh, &mesh.nodes, 1.05, Some(&reference)).expect("valid cells");
+                let n = points.nodes(k).len();
+                let z: Vec<f64> =
+                    (0..n * per)
+                        .map(|d| {
+                            if d % per == dim {
+                                150.0 - 40.0 * d as f64
+                            } else {
+                                0.1 * ((d * 7 % 5) as f64 / 4.0 - 0.5)
+                            }
+                        })
+                        .collect();
+                for law in [PressureLaw::Incremental, PressureLaw::Total] {
+                    let (_, tangent) = evaluate(dim, &geometry, &z, law);
+                    let largest = tangent.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    for col in 0..z.len() {
+                        let step = if col % per == dim { 1e-4 } else { 1e-6 };
+                        let (mut plus, mut minus) = (z.clone(), z.clone());
+                        plus[col] += step;
+                        minus[col] -= step;
+                        let (rp, _) = evaluate(dim, &geometry, &plus, law);
+                        let (rm, _) = evaluate(dim, &geometry, &minus, law);
+                        for row in 0..z.len() {
+                            let fd = (rp[row] - rm[row]) / (2.0 * step);
+                            let exact = tangent[row * z.len() + col];
+                            assert!(
+                                (fd - exact).abs() < 1e-6 * largest,
+                                "{dim}D {kind:?} {law:?}: K[{row}][{col}] = {exact:e}, differences {fd:e}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
