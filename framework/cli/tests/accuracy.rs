@@ -3,22 +3,15 @@
 //! 1), and the exit status 2 with a useful message for every kind of bad input (before anything
 //! runs or is written).
 
+mod common;
+
+use common::assert_status;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The example scene shipped with the repository.
 fn example_scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/01_elastic_wall/scene.toml")
-}
-
-/// A fresh, empty directory of this test alone (tests run in parallel).
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("strata-accuracy-test-{}-{test}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).expect("clear the test directory");
-    }
-    std::fs::create_dir_all(&dir).expect("create the test directory");
-    dir
 }
 
 /// Runs `strata accuracy` with `args`.
@@ -28,17 +21,6 @@ fn accuracy<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// Asserts the exit status, printing both streams on a mismatch.
-fn assert_status(o: &Output, expected: i32) {
-    assert_eq!(
-        o.status.code(),
-        Some(expected),
-        "exit status\n--- stdout\n{}\n--- stderr\n{}",
-        text(&o.stdout),
-        text(&o.stderr)
-    );
 }
 
 /// Rollers on the four sides and the base: uniaxial strain, the example's wall becomes a
@@ -257,4 +239,9 @@ fn bad_input_is_rejected_before_anything_runs() {
             assert!(message.contains(n), "{args:?}: expected {n:?} in:\n{message}");
         }
     }
+}
+
+/// A fresh, empty directory of this test alone (tests run in parallel).
+fn temp_dir(test: &str) -> PathBuf {
+    common::temp_dir("accuracy", test)
 }

@@ -9,6 +9,8 @@
 //! - nothing was written outside the output folder (the working directory holds nothing else
 //!   afterwards), and the corpus folder is byte-for-byte unchanged.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -267,16 +269,6 @@ fn snapshot(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
-/// A fresh, empty working directory for one command.
-fn work_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("strata-bad-input-{}-{name}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).expect("clear the working directory");
-    }
-    std::fs::create_dir_all(&dir).expect("create the working directory");
-    dir
-}
-
 /// Runs `strata ARGS` in `dir` and returns its status and stderr; fails after [`TIMEOUT`].
 fn run_strata(dir: &Path, args: &[String]) -> (ExitStatus, String) {
     let mut child = Command::new(strata_binary())
@@ -402,4 +394,9 @@ fn the_table_covers_the_corpus() {
         let name = entry.expect("a corpus entry").file_name().to_string_lossy().into_owned();
         assert!(used.contains(&name), "{name} is in the corpus but no case uses it");
     }
+}
+
+/// A fresh, empty working directory for one command.
+fn work_dir(name: &str) -> PathBuf {
+    common::temp_dir("bad-input", name)
 }

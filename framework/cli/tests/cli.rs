@@ -1,6 +1,9 @@
 //! End-to-end tests of the `strata` binary: `check`, `plugins` and `run`, their output and their
 //! exit statuses (0 success, 1 a run that stopped, 2 invalid input).
 
+mod common;
+
+use common::{assert_status, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -12,16 +15,6 @@ fn example_scene() -> PathBuf {
 /// The example scene's text.
 fn example_text() -> String {
     std::fs::read_to_string(example_scene()).expect("read the example scene")
-}
-
-/// A fresh, empty directory of this test alone (tests run in parallel).
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("strata-cli-test-{}-{test}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).expect("clear the test directory");
-    }
-    std::fs::create_dir_all(&dir).expect("create the test directory");
-    dir
 }
 
 /// Writes `text` as `name` in `dir` and returns its path.
@@ -48,21 +41,6 @@ where
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Asserts the exit status, printing both streams on a mismatch.
-fn assert_status(o: &Output, expected: i32) {
-    assert_eq!(
-        o.status.code(),
-        Some(expected),
-        "unexpected exit status\n--- stdout ---\n{}\n--- stderr ---\n{}",
-        stdout(o),
-        stderr(o)
-    );
 }
 
 /// The number printed before `what` on the `sizes:` line of a plan (`sizes: 3D, 459 nodes, ...`).
@@ -415,4 +393,9 @@ fn check_prints_plausibility_warnings() {
         "{}",
         stderr(&o)
     );
+}
+
+/// A fresh, empty directory of this test alone (tests run in parallel).
+fn temp_dir(test: &str) -> PathBuf {
+    common::temp_dir("cli", test)
 }

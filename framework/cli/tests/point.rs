@@ -2,6 +2,9 @@
 //! `log_strain_elastic` law, its CSV output (one row per sampled time, `t = 0` included, so
 //! `steps + 1` rows) and its exit statuses (0 success, 1 a material failure, 2 invalid input).
 
+mod common;
+
+use common::{assert_status, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -14,16 +17,6 @@ bulk_modulus = 65.08e3
 shear_modulus = 30.04e3
 density = 2070
 "#;
-
-/// A fresh, empty directory of this test alone (tests run in parallel).
-fn temp_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("strata-point-test-{}-{test}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).expect("clear the test directory");
-    }
-    std::fs::create_dir_all(&dir).expect("create the test directory");
-    dir
-}
 
 /// Writes `text` as `name` in `dir` and returns its path.
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -42,21 +35,6 @@ fn point(material: &Path, args: &[&str], out: &Path) -> Output {
         .arg(out)
         .output()
         .expect("start the strata binary")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Asserts the exit status, printing both streams on a mismatch.
-fn assert_status(o: &Output, expected: i32) {
-    assert_eq!(
-        o.status.code(),
-        Some(expected),
-        "unexpected exit status\n--- stdout ---\n{}\n--- stderr ---\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        stderr(o)
-    );
 }
 
 /// The header and the numeric rows of a CSV file.
@@ -223,4 +201,9 @@ fn csv_tables() {
     let err = stderr(&o);
     assert!(err.contains(&format!("{}:4", bad.display())) && err.contains("increase strictly"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A fresh, empty directory of this test alone (tests run in parallel).
+fn temp_dir(test: &str) -> PathBuf {
+    common::temp_dir("point", test)
 }
