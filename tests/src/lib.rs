@@ -30,7 +30,7 @@ pub fn quasi_static_ldlt(model: Model) -> Simulation {
 }
 
 fn quasi_static_with(model: Model, linear_solver: Box<dyn strata::plugin::LinearSolver>) -> Simulation {
-    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver, remesher: None, tying: None };
+    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver, bodies: Vec::new(), tying: Vec::new() };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 
@@ -39,8 +39,8 @@ pub fn dynamic(model: Model, alpha: f64) -> Simulation {
     let plugins = Plugins {
         integrator: Box::new(AlphaBossak::new(alpha)),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: None,
-        tying: None,
+        bodies: Vec::new(),
+        tying: Vec::new(),
     };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }

@@ -42,7 +42,7 @@ fn strip(times: &[f64], nx: usize) -> Model {
 
 /// A quasi-static simulation of `model` with `linear_solver`.
 fn simulation(model: Model, linear_solver: Box<dyn LinearSolver>) -> Simulation {
-    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver, remesher: None, tying: None };
+    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver, bodies: Vec::new(), tying: Vec::new() };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
 

@@ -66,8 +66,8 @@ fn channel(height: f64, ny: usize, kind: GradientKind, top: Option<Prescribed>, 
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),
         linear_solver: Box::new(strata::solver::FaerLdlt::new()),
-        remesher: None,
-        tying: Some(Box::new(periodic)),
+        bodies: Vec::new(),
+        tying: vec![Box::new(periodic)],
     };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }

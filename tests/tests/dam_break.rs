@@ -51,7 +51,7 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use strata::engine::{NewtonSettings, Plugins, Simulation};
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation};
 use strata::mesh::rectangle_mesh;
 use strata::model::{ContactKind, Model, RigidObstacle};
 use strata::plugin::NamedLaw;
@@ -141,8 +141,8 @@ fn dam_break_on(divisions: usize, dt: f64, contact: ContactKind, bossak_alpha: f
     let plugins = Plugins {
         integrator: Box::new(AlphaBossak::new(bossak_alpha)),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: Some(Box::new(Pfem2d::new(settings).expect("valid remesher settings"))),
-        tying: None,
+        bodies: vec![PfemBody::whole(Box::new(Pfem2d::new(settings).expect("valid remesher settings")))],
+        tying: Vec::new(),
     };
     let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model");
     let time_scale = (N_SQUARED * G_ACC / A).sqrt();

@@ -11,7 +11,7 @@
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use strata::engine::{NewtonSettings, Plugins, Simulation};
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation};
 use strata::mesh::{Mesh, rectangle_mesh};
 use strata::model::Model;
 use strata::plugin::{LinearConstraints, RemeshReport, Remeshed, Remesher, Tying};
@@ -95,8 +95,8 @@ fn remesh_and_tying_are_called_and_the_pattern_follows_the_connectivity() {
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: Some(Box::new(FlipDiagonals)),
-        tying: Some(Box::new(CountingTying(calls.clone()))),
+        bodies: vec![PfemBody::whole(Box::new(FlipDiagonals))],
+        tying: vec![Box::new(CountingTying(calls.clone()))],
     };
     let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).unwrap();
     let cells_before = sim.model.mesh.cells.clone();

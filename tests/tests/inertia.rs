@@ -34,7 +34,8 @@ fn compressed_column(multiple: f64, solver: Box<dyn LinearSolver>) -> Simulation
     model
         .prescribe("top", 1, Prescribed::Displacement { value: shortening, amplitude: Amplitude::constant() })
         .unwrap();
-    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver: solver, remesher: None, tying: None };
+    let plugins =
+        Plugins { integrator: Box::new(QuasiStatic), linear_solver: solver, bodies: Vec::new(), tying: Vec::new() };
     let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).unwrap();
     run(&mut sim, RunControl { end_time: 1.0, dt: 1.0 }, &mut ()).unwrap();
     sim

@@ -21,7 +21,8 @@ fn block(pressure_load: bool, solver: Box<dyn LinearSolver>) -> Simulation {
             amplitude: Amplitude::constant(),
         });
     }
-    let plugins = Plugins { integrator: Box::new(QuasiStatic), linear_solver: solver, remesher: None, tying: None };
+    let plugins =
+        Plugins { integrator: Box::new(QuasiStatic), linear_solver: solver, bodies: Vec::new(), tying: Vec::new() };
     let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).unwrap();
     run(&mut sim, RunControl { end_time: 1.0, dt: 0.5 }, &mut ()).unwrap();
     sim

@@ -12,8 +12,7 @@
 //! line search every step converges without a cut, and the pressure is the hydrostatic closed
 //! form of the column at rest (tests/tests/pfem_remeshing.rs, test 3).
 
-use strata::engine::{NewtonSettings, Plugins, Simulation, StepReport};
-use strata::plugin::Remesher;
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation, StepReport};
 use strata_builtin::quasi_static::QuasiStatic;
 use strata_builtin::remesh::pfem_2d::Pfem2d;
 use strata_builtin::remesh::settings::Pfem2dSettings;
@@ -38,8 +37,8 @@ fn column(tau0: f64, settings: NewtonSettings) -> Simulation {
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: Some(Box::new(remesher) as Box<dyn Remesher>),
-        tying: None,
+        bodies: vec![PfemBody::whole(Box::new(remesher))],
+        tying: Vec::new(),
     };
     Simulation::new(model, plugins, settings).expect("valid model")
 }

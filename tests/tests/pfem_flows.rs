@@ -22,7 +22,7 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use strata::engine::{NewtonSettings, Plugins, Simulation};
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation};
 use strata::mesh::rectangle_mesh;
 use strata::model::{ContactKind, Model, RigidObstacle};
 use strata::plugin::NamedLaw;
@@ -106,14 +106,14 @@ fn bingham_block(divisions: [usize; 2], contact: ContactKind, t_end: f64, arrest
     let plugins = Plugins {
         integrator: Box::new(AlphaBossak::new(-0.1)),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: Some(Box::new(
+        bodies: vec![PfemBody::whole(Box::new(
             Pfem2d::new(Pfem2dSettings {
                 alpha_shape: strata_builtin::remesh::settings::AlphaShapeUse::Every,
                 ..Pfem2dSettings::new(h)
             })
             .expect("valid remesher settings"),
-        )),
-        tying: None,
+        ))],
+        tying: Vec::new(),
     };
     let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model");
     let area0 = sim.stress_free_measure();

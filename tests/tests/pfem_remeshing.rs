@@ -28,7 +28,7 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use strata::engine::{NewtonSettings, Plugins, Simulation, StepReport};
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation, StepReport};
 use strata::fem::simplex::quality;
 use strata::mesh::{Mesh, rectangle_mesh};
 use strata::model::{Amplitude, Model, Prescribed};
@@ -58,12 +58,12 @@ fn fix(model: &mut Model, set: &str, c: usize) {
 
 /// A quasi-static simulation, with the `pfem_2d` remesher (every step, default factors) if asked.
 fn simulation(model: Model, remesh: bool) -> Simulation {
-    let remesher: Option<Box<dyn Remesher>> = remesh.then(|| Box::new(remesher()) as Box<dyn Remesher>);
+    let bodies = if remesh { vec![PfemBody::whole(Box::new(remesher()))] } else { Vec::new() };
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher,
-        tying: None,
+        bodies,
+        tying: Vec::new(),
     };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }
@@ -577,8 +577,8 @@ fn splitting_simulation(model: Model) -> Simulation {
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
-        remesher: Some(Box::new(Pfem2d::new(settings).expect("valid settings"))),
-        tying: None,
+        bodies: vec![PfemBody::whole(Box::new(Pfem2d::new(settings).expect("valid settings")))],
+        tying: Vec::new(),
     };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")
 }

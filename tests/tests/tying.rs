@@ -45,10 +45,11 @@ fn transmission(multiplier: Multiplier) -> Box<dyn Tying> {
 }
 
 fn simulation(model: Model, tying: Option<Box<dyn Tying>>) -> Simulation {
+    let tying = tying.into_iter().collect();
     let plugins = Plugins {
         integrator: Box::new(QuasiStatic),
         linear_solver: Box::new(strata::solver::FaerLdlt::new()),
-        remesher: None,
+        bodies: Vec::new(),
         tying,
     };
     Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model")

@@ -6,7 +6,7 @@
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 use std::sync::Arc;
-use strata::engine::{NewtonSettings, Plugins, Simulation};
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation};
 use strata::fem::simplex::quality;
 use strata::mesh::{Mesh, boundary_facets, facet_measure, rectangle_mesh};
 use strata::model::{Dirichlet, Model, Prescribed};
@@ -502,8 +502,8 @@ fn engine_run_with_remeshing_keeps_a_homogeneous_state() {
         let plugins = Plugins {
             integrator: Box::new(QuasiStatic),
             linear_solver: Box::new(strata::solver::FaerLu::new()),
-            remesher,
-            tying: None,
+            bodies: remesher.into_iter().map(PfemBody::whole).collect(),
+            tying: Vec::new(),
         };
         let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).unwrap();
         let reports: Vec<_> = (0..4).map(|_| sim.advance(1.0).unwrap()).collect();

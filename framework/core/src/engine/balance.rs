@@ -51,4 +51,15 @@ impl Simulation {
             .map(|k| super::projection::point_measure(&self.model.mesh, &self.points, k) / self.jacobian[k])
             .sum()
     }
+
+    /// The stress-free measure of every PFEM body (`plugins.bodies` order), `Σ_k V_k / J_k` over
+    /// its stress points; one entry for a mesh remeshed as one body, none without remeshing.
+    pub fn body_stress_free_measures(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.plugins.bodies.len()];
+        for k in 0..self.points.len() {
+            let body = self.block_body[self.points.block[k]];
+            out[body] += super::projection::point_measure(&self.model.mesh, &self.points, k) / self.jacobian[k];
+        }
+        out
+    }
 }

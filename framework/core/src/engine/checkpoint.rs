@@ -184,8 +184,10 @@ impl Simulation {
             structure,
         } = state;
         self.plugins.integrator.restore_state(&integrator)?;
-        if let Some(remesher) = self.plugins.remesher.as_mut() {
-            remesher.resume(counters.remeshes);
+        // The bodies remesh at the same steps when their remeshers are due by step count (the
+        // only history `pfem_2d` keeps is whether it has remeshed), so the run's count is each one's.
+        for body in &mut self.plugins.bodies {
+            body.remesher.resume(counters.remeshes);
         }
         for (d, nodes) in self.model.dirichlet.iter_mut().zip(dirichlet_nodes) {
             d.nodes = nodes;

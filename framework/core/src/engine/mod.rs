@@ -4,6 +4,7 @@
 mod activation;
 mod assemble;
 mod balance;
+mod bodies;
 mod buckling_mode;
 mod checkpoint;
 mod condensation;
@@ -21,10 +22,12 @@ mod simulation;
 mod stats;
 mod step;
 mod system;
+mod tying_pairs;
 mod volume;
 
 pub use assemble::EvaluationFailure;
 pub use balance::MeasureBalance;
+pub use bodies::{PfemBody, surface_set_name};
 pub use buckling_mode::BucklingMode;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
 pub use failure::{

@@ -1,6 +1,7 @@
 //! Remeshing within a step: call the remesher when it is due and carry the nodal and
 //! stress-point data over to the new mesh.
 
+use super::bodies::{PfemBody, body_mesh, merge, unchanged};
 use super::simulation::Simulation;
 use super::stats::Phase;
 use crate::fem::stress_points::StressPoints;
@@ -11,20 +12,23 @@ use nalgebra::Vector3;
 use std::time::Instant;
 
 impl Simulation {
-    /// Calls the remesher if the scene enabled one and it is due; applies its result.
+    /// Remeshes every PFEM body whose remesher is due (engine/bodies.rs); applies the result.
+    /// Returns the report of the bodies remeshed, `None` when none was due.
     pub(crate) fn remesh_if_due(&mut self) -> Result<Option<RemeshReport>, String> {
-        let Some(remesher) = self.plugins.remesher.as_mut() else { return Ok(None) };
-        let start = Instant::now();
-        let mesh = &self.model.mesh;
-        let min_quality = (0..mesh.n_cells())
-            .map(|c| crate::fem::simplex::quality(mesh.dim, mesh.cell(c), &mesh.nodes))
-            .fold(f64::INFINITY, f64::min);
-        if !remesher.is_due(self.step, min_quality) {
-            self.phase_times.add(Phase::Remesh, start);
+        if !self.plugins.remeshing() {
             return Ok(None);
         }
-        let remeshed = remesher.remesh(mesh)?;
+        let start = Instant::now();
+        let remeshed = self.remesh_bodies();
+        let remeshed = match remeshed {
+            Ok(Some(r)) => r,
+            other => {
+                self.phase_times.add(Phase::Remesh, start);
+                return other.map(|_| None);
+            }
+        };
         let report = remeshed.report;
+        let mesh = &self.model.mesh;
         let mut new_index = vec![None; mesh.n_nodes()];
         for (new, old) in remeshed.node_source.iter().enumerate() {
             if let Some(old) = old.filter(|&o| o < new_index.len()) {
@@ -38,6 +42,43 @@ impl Simulation {
         self.counters.remeshes += 1;
         self.phase_times.add(Phase::Remesh, start);
         Ok(Some(report))
+    }
+
+    /// The remesh of the bodies that are due, each from its own particles, composed into one
+    /// (engine/bodies.rs); `None` when no body is due. A single unnamed body is the whole mesh,
+    /// given to its remesher as it is.
+    fn remesh_bodies(&mut self) -> Result<Option<crate::plugin::Remeshed>, String> {
+        let mesh = &self.model.mesh;
+        let quality = |c: usize| crate::fem::simplex::quality(mesh.dim, mesh.cell(c), &mesh.nodes);
+        let step = self.step;
+        if let [body] = self.plugins.bodies.as_mut_slice()
+            && body.name.is_none()
+        {
+            let min_quality = (0..mesh.n_cells()).map(quality).fold(f64::INFINITY, f64::min);
+            return if body.remesher.is_due(step, min_quality) {
+                body.remesher.remesh(mesh).map(Some)
+            } else {
+                Ok(None)
+            };
+        }
+        let surfaces: Vec<String> = self.plugins.bodies.iter().filter_map(PfemBody::surface_set).collect();
+        let n_blocks = mesh.block_names.len();
+        let mut parts = Vec::with_capacity(self.plugins.bodies.len());
+        let mut any = false;
+        for (k, body) in self.plugins.bodies.iter_mut().enumerate() {
+            let in_body: Vec<bool> = (0..n_blocks).map(|b| self.block_body[b] == k).collect();
+            let part = body_mesh(mesh, &in_body, &surfaces);
+            let min_quality = part.cells.iter().map(|&c| quality(c)).fold(f64::INFINITY, f64::min);
+            if part.cells.is_empty() || !body.remesher.is_due(step, min_quality) {
+                parts.push(unchanged(part));
+                continue;
+            }
+            let name = body.name.as_deref().unwrap_or("");
+            let remeshed = body.remesher.remesh(&part.mesh).map_err(|e| format!("body `{name}`: {e}"))?;
+            parts.push((remeshed, part));
+            any = true;
+        }
+        Ok(any.then(|| merge(mesh, parts)))
     }
 
     /// Drops the mesh's named node and facet sets that no Dirichlet condition, load or the inlet
@@ -95,6 +136,7 @@ impl Simulation {
         self.initial_positions = unflat(pick(&flat(&self.initial_positions), 3));
         let mut mesh = r.mesh;
         mesh.topology_version = self.model.mesh.topology_version + 1;
+        super::bodies::refresh_surfaces(&mut mesh, &self.plugins.bodies, &self.block_body);
         // Dirichlet nodes follow their particles and take the new mesh's nodes of their set;
         // loads take the facets of the new boundary sets.
         let mut new_index = vec![None; self.model.mesh.n_nodes()];

@@ -1,5 +1,6 @@
 //! The simulation state and its construction from a [`Model`].
 
+use super::bodies::PfemBody;
 use super::condensation::Condensation;
 use super::settings::NewtonSettings;
 use super::stats::{PhaseTimes, RunCounters};
@@ -8,7 +9,7 @@ use crate::fem::mixed_up::PressureLaw;
 use crate::fem::stress_points::{PointGeometry, StressPoints};
 use crate::model::{Model, Prescribed};
 use crate::plugin::LinearSolver;
-use crate::plugin::{MaterialBlock, PointResponse, Remesher, StressPointInput, TimeIntegrator, Tying};
+use crate::plugin::{MaterialBlock, PointResponse, StressPointInput, TimeIntegrator, Tying};
 use crate::tensor::Tangent6;
 use nalgebra::{Matrix3, Vector3};
 
@@ -19,10 +20,19 @@ pub struct Plugins {
     pub integrator: Box<dyn TimeIntegrator>,
     /// Linear solver.
     pub linear_solver: Box<dyn LinearSolver>,
-    /// Remesher (effect `remeshing`).
-    pub remesher: Option<Box<dyn Remesher>>,
-    /// Tying (effect `tying`).
-    pub tying: Option<Box<dyn Tying>>,
+    /// The PFEM bodies, each remeshed by its own remesher (effect `remeshing`; empty: the mesh
+    /// keeps its connectivity).
+    pub bodies: Vec<PfemBody>,
+    /// The tying pairs (effect `tying`; empty: nothing tied), built in this order every step and
+    /// combined into one constraint (engine/constraints.rs); `contact_pair` numbers them.
+    pub tying: Vec<Box<dyn Tying>>,
+}
+
+impl Plugins {
+    /// Whether the mesh is remeshed (PFEM).
+    pub fn remeshing(&self) -> bool {
+        !self.bodies.is_empty()
+    }
 }
 
 /// The contact traction at one tied target node.
@@ -122,6 +132,8 @@ pub struct Simulation {
     pub(crate) obstacle_contacts: Vec<usize>,
     /// Relative downward motion of the inlet row in the current attempt, m.
     pub(crate) inlet_advance: f64,
+    /// The PFEM body of every mesh block (index into `plugins.bodies`; empty without remeshing).
+    pub(crate) block_body: Vec<usize>,
     /// Domain measure bookkeeping (inlet, remeshing).
     pub measure_balance: super::balance::MeasureBalance,
     /// What the structure monitor measured at the last accepted step (activation runs).
@@ -223,6 +235,7 @@ impl Simulation {
             obstacle_forces: vec![Vector3::zeros(); model.process.obstacles.len()],
             obstacle_contacts: vec![0; model.process.obstacles.len()],
             inlet_advance: 0.0,
+            block_body: Vec::new(),
             measure_balance: Default::default(),
             model,
             plugins,
@@ -234,8 +247,10 @@ impl Simulation {
         }
         sim.scales = sim.compute_scales();
         sim.measure_balance.initial = sim.model.mesh.total_measure(&sim.model.mesh.nodes);
-        if sim.plugins.remesher.is_some() {
+        if sim.plugins.remeshing() {
+            sim.block_body = super::bodies::block_bodies(&sim.plugins.bodies, &sim.model.mesh)?;
             sim.drop_unused_sets();
+            super::bodies::refresh_surfaces(&mut sim.model.mesh, &sim.plugins.bodies, &sim.block_body);
         }
         Ok(sim)
     }
@@ -314,7 +329,7 @@ impl Simulation {
     /// The pressure law of the mixed kernel: total on a remeshed domain, incremental on a
     /// Lagrangian mesh (fem/mixed_up.rs).
     pub(crate) fn pressure_law(&self) -> PressureLaw {
-        if self.plugins.remesher.is_some() { PressureLaw::Total } else { PressureLaw::Incremental }
+        if self.plugins.remeshing() { PressureLaw::Total } else { PressureLaw::Incremental }
     }
 
     /// Recomputes the start-of-step geometry of every stress point from the current node
@@ -459,6 +474,19 @@ impl Simulation {
             }
         }
         out
+    }
+
+    /// The PFEM body of every cell and of every node (index into `plugins.bodies`), when the
+    /// scene names its bodies (`remeshing.bodies`); `None` otherwise.
+    pub fn bodies_of_cells_and_nodes(&self) -> Option<(Vec<usize>, Vec<usize>)> {
+        self.plugins.bodies.first()?.name.as_ref()?;
+        let mesh = &self.model.mesh;
+        let cells: Vec<usize> = mesh.cell_block.iter().map(|&b| self.block_body[b]).collect();
+        let mut nodes = vec![0; mesh.n_nodes()];
+        for (c, &body) in cells.iter().enumerate() {
+            mesh.cell(c).iter().for_each(|&n| nodes[n] = body);
+        }
+        Some((cells, nodes))
     }
 
     /// Whether the model activates its cells along the nozzle path.

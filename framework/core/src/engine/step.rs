@@ -389,11 +389,19 @@ impl Simulation {
     fn prepare_system(&mut self) -> Result<(), String> {
         let prescribed = self.constrained_dofs();
         self.condensation = None;
-        if let Some(tying) = self.plugins.tying.as_mut() {
+        if !self.plugins.tying.is_empty() {
             let start = Instant::now();
-            let constraints = tying.build(&self.model.mesh, self.model.mesh.dim + 1)?;
-            let (condensation, dropped) = Condensation::new(constraints, &prescribed, self.model.mesh.dim + 1)
-                .map_err(|e| format!("tying `{}`: {e}", tying.name()))?;
+            let per_node = self.model.mesh.dim + 1;
+            let mut parts = Vec::with_capacity(self.plugins.tying.len());
+            for (k, tying) in self.plugins.tying.iter_mut().enumerate() {
+                let part = tying
+                    .build(&self.model.mesh, per_node)
+                    .map_err(|e| format!("tying[{k}] `{}`: {e}", tying.name()))?;
+                parts.push(part);
+            }
+            let constraints = super::tying_pairs::combine(parts).map_err(|e| format!("tying: {e}"))?;
+            let (condensation, dropped) =
+                Condensation::new(constraints, &prescribed, per_node).map_err(|e| format!("tying: {e}"))?;
             self.condensation = condensation;
             self.counters.tying_builds += 1;
             self.counters.tied_dofs = self.condensation.as_ref().map_or(0, |c| c.constraints.tied.len());

@@ -63,7 +63,7 @@ impl Simulation {
                 self.inputs[self.points.block[k]][self.point_slot[k]].incremental_deformation_gradient.determinant()
             })
             .collect();
-        if self.plugins.remesher.is_none() {
+        if !self.plugins.remeshing() {
             for (j, r) in self.jacobian.iter_mut().zip(&step_ratio) {
                 *j *= r;
             }

@@ -18,7 +18,7 @@ pub struct StepFields {
 /// nodal length 1); Cauchy stress, von Mises stress, volume ratio `J` and
 /// the material laws' state fields (per cell: the average over the cell's stress points; NaN in
 /// cells whose law has no such field); with element activation the `layer` and `activation_time`
-/// of every cell.
+/// of every cell; with named PFEM bodies the `body` of every cell and node.
 pub fn step_fields(sim: &Simulation) -> StepFields {
     let mesh = &sim.model.mesh;
     let dim = mesh.dim;
@@ -71,10 +71,14 @@ pub fn step_fields(sim: &Simulation) -> StepFields {
         ("velocity".into(), 3, velocity),
         ("pressure".into(), 1, sim.pressure.clone()),
     ];
+    if let Some((cells, nodes)) = sim.bodies_of_cells_and_nodes() {
+        cell.push(("body".into(), 1, cells.iter().map(|&b| b as f64).collect()));
+        point.push(("body".into(), 1, nodes.iter().map(|&b| b as f64).collect()));
+    }
     if let Some(mode) = sim.failure.as_ref().and_then(|f| f.mode.as_ref()).filter(|m| m.shape.len() == n) {
         point.push(("buckling_mode".into(), 3, mode.shape.iter().flat_map(|v| [v.x, v.y, v.z]).collect()));
     }
-    if sim.plugins.tying.is_some() {
+    if !sim.plugins.tying.is_empty() {
         // Zero away from the tied interfaces; `contact_pair` is the pair index + 1 (0: none).
         let (mut traction, mut normal, mut pair) = (vec![0.0; 3 * n], vec![0.0; n], vec![0.0; n]);
         for t in sim.interface_tractions() {

@@ -64,7 +64,7 @@ impl HistoryLayout {
             structure: sim.monitored_layers(),
             obstacles: process.obstacles.iter().map(|o| o.name.clone()).collect(),
             inlet: process.inlet.is_some(),
-            remeshing: sim.plugins.remesher.is_some(),
+            remeshing: sim.plugins.remeshing(),
         }
     }
 }

@@ -4,7 +4,7 @@
 use super::load::SceneError;
 use super::schema::*;
 use super::structure::{Structure, build_structure};
-use crate::engine::{AdaptiveStepping, NewtonSettings, Plugins, RunControl};
+use crate::engine::{AdaptiveStepping, NewtonSettings, PfemBody, Plugins, RunControl};
 use crate::fem::stress_points::GradientKind;
 use crate::mesh::{Mesh, box_mesh, quadrilateral_mesh, read_gmsh, rectangle_mesh};
 use crate::model::{Amplitude, Formulation, Model, Neumann, Prescribed};
@@ -272,36 +272,57 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     };
 
     // Remeshing and tying: plugins from the registry, only when the effect is on.
-    let remesher = match (fx.remeshing, &scene.remeshing) {
+    let bodies = match (fx.remeshing, &scene.remeshing) {
         (true, None) => return Err(err("`effects.remeshing` = true needs a `[remeshing]` table with `plugin`".into())),
         (false, Some(_)) => return Err(err("`[remeshing]` is given but `effects.remeshing` = false".into())),
-        (false, None) => None,
+        (false, None) => Vec::new(),
         (true, Some(p)) => {
             let (info, _) =
                 registry.get(PluginKind::Remesher, &p.plugin).map_err(|e| err(format!("`remeshing.plugin`: {e}")))?;
             let params = info.validate(Some(&p.parameters), "remeshing.parameters").map_err(err)?;
             plugin_names.push(("remesher".into(), p.plugin.clone()));
-            let remesher = registry.remesher(&p.plugin, &params).map_err(err)?;
-            if !remesher.dimensions().contains(&dim) {
+            let remesher = || registry.remesher(&p.plugin, &params).map_err(err);
+            let first = remesher()?;
+            if !first.dimensions().contains(&dim) {
                 return Err(err(format!(
                     "`remeshing.plugin` = \"{}\" remeshes {}D meshes only; this scene's mesh is {dim}D",
                     p.plugin,
-                    remesher.dimensions().iter().map(ToString::to_string).collect::<Vec<_>>().join("D and ")
+                    first.dimensions().iter().map(ToString::to_string).collect::<Vec<_>>().join("D and ")
                 )));
             }
-            Some(remesher)
+            if p.bodies.is_empty() {
+                vec![PfemBody::whole(first)]
+            } else {
+                // One remesher per body: each keeps its own state.
+                let mut bodies = Vec::with_capacity(p.bodies.len());
+                let mut first = Some(first);
+                for b in &p.bodies {
+                    let blocks: Vec<&str> = b.blocks.iter().map(String::as_str).collect();
+                    let r = match first.take() {
+                        Some(r) => r,
+                        None => remesher()?,
+                    };
+                    bodies.push(PfemBody::named(&b.name, &blocks, r));
+                }
+                bodies
+            }
         }
     };
-    let tying = match (fx.tying, &scene.tying) {
-        (true, None) => return Err(err("`effects.tying` = true needs a `[tying]` table with `plugin`".into())),
-        (false, Some(_)) => return Err(err("`[tying]` is given but `effects.tying` = false".into())),
-        (false, None) => None,
-        (true, Some(p)) => {
-            let (info, _) =
-                registry.get(PluginKind::Tying, &p.plugin).map_err(|e| err(format!("`tying.plugin`: {e}")))?;
-            let params = info.validate(Some(&p.parameters), "tying.parameters").map_err(err)?;
-            plugin_names.push(("tying".into(), p.plugin.clone()));
-            Some(registry.tying(&p.plugin, &params).map_err(err)?)
+    let tying = match (fx.tying, scene.tying.as_slice()) {
+        (true, []) => return Err(err("`effects.tying` = true needs a `[tying]` table with `plugin`".into())),
+        (false, [_, ..]) => return Err(err("`[tying]` is given but `effects.tying` = false".into())),
+        (false, []) => Vec::new(),
+        (true, specs) => {
+            let mut tying = Vec::with_capacity(specs.len());
+            for (i, p) in specs.iter().enumerate() {
+                let key = if specs.len() == 1 { "tying".to_string() } else { format!("tying[{i}]") };
+                let (info, _) =
+                    registry.get(PluginKind::Tying, &p.plugin).map_err(|e| err(format!("`{key}.plugin`: {e}")))?;
+                let params = info.validate(Some(&p.parameters), &format!("{key}.parameters")).map_err(err)?;
+                plugin_names.push((key, p.plugin.clone()));
+                tying.push(registry.tying(&p.plugin, &params).map_err(err)?);
+            }
+            tying
         }
     };
 
@@ -338,7 +359,7 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
 
     Ok(BuiltScene {
         model,
-        plugins: Plugins { integrator, linear_solver, remesher, tying },
+        plugins: Plugins { integrator, linear_solver, bodies, tying },
         settings,
         control: RunControl { end_time: t.end, dt: t.dt },
         effects: fx,

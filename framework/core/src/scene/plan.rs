@@ -91,7 +91,9 @@ pub fn plan(built: &BuiltScene) -> String {
         ));
     }
     if fx.remeshing {
-        line(format!("remesh if due: {}", name("remesher")));
+        let bodies: Vec<&str> = built.plugins.bodies.iter().filter_map(|b| b.name.as_deref()).collect();
+        let each = if bodies.is_empty() { String::new() } else { format!(" for each body ({})", bodies.join(", ")) };
+        line(format!("remesh if due: {}{each}", name("remesher")));
     }
     if !process.obstacles.is_empty() {
         let names: Vec<String> = process
@@ -108,7 +110,9 @@ pub fn plan(built: &BuiltScene) -> String {
         line(format!("detect contact with {}: touching nodes held on the faces", names.join(", ")));
     }
     if fx.tying {
-        line(format!("build tying constraint: {}", name("tying")));
+        let pairs: Vec<String> =
+            built.plugin_names.iter().filter(|(r, _)| r.starts_with("tying")).map(|(_, n)| n.clone()).collect();
+        line(format!("build tying constraint: {}", pairs.join(" + ")));
     }
     line(format!(
         "predict: {} (+ Dirichlet increments of {} conditions{})",

@@ -45,10 +45,11 @@ pub struct Scene {
     /// Quantities recorded in `history.csv` at every step.
     #[serde(default)]
     pub probes: Vec<ProbeSpec>,
-    /// The remesher (used when `effects.remeshing`).
-    pub remeshing: Option<PluginSpec>,
-    /// The tying algorithm (used when `effects.tying`).
-    pub tying: Option<PluginSpec>,
+    /// The remesher and the PFEM bodies (used when `effects.remeshing`).
+    pub remeshing: Option<RemeshingSpec>,
+    /// The tying pairs (used when `effects.tying`): one `[tying]` table or several `[[tying]]`.
+    #[serde(default, deserialize_with = "one_or_many")]
+    pub tying: Vec<PluginSpec>,
     /// Element activation and failure detection (used when `effects.activation`).
     pub activation: Option<ActivationSpec>,
     /// Rigid obstacles: print bed, formwork, walls (used when `effects.contact`).
@@ -547,6 +548,49 @@ pub struct ProbeSpec {
     pub component: Option<String>,
     /// Point in the initial configuration; the probe reads the nearest node.
     pub point: Vec<f64>,
+}
+
+/// `[remeshing]`: the remesher plugin and the bodies it remeshes one by one.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RemeshingSpec {
+    /// Registry name of the remesher.
+    pub plugin: String,
+    /// Parameters, validated against the remesher's schema.
+    #[serde(default)]
+    pub parameters: toml::Table,
+    /// The PFEM bodies, each remeshed from its own particles by its own remesher (empty: the
+    /// whole mesh is one body).
+    #[serde(default)]
+    pub bodies: Vec<RemeshBodySpec>,
+}
+
+/// One entry of `remeshing.bodies`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RemeshBodySpec {
+    /// Name of the body; its boundary is the facet set `<name>.surface`.
+    pub name: String,
+    /// Mesh blocks of the body.
+    pub blocks: Vec<String>,
+}
+
+/// One table or an array of tables (`[tying]` or `[[tying]]`), as a list.
+fn one_or_many<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Vec<PluginSpec>, D::Error> {
+    struct Visitor;
+    impl<'de> serde::de::Visitor<'de> for Visitor {
+        type Value = Vec<PluginSpec>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table with `plugin` or an array of such tables")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            PluginSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(|p| vec![p])
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+            Vec::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+        }
+    }
+    deserializer.deserialize_any(Visitor)
 }
 
 /// A plugin chosen by name, with parameters.

@@ -18,8 +18,10 @@
 //!   matching meshes) when the rule integrates quadratics; facets partly over `Γ_S` keep
 //!   `ψ_a = N_T,a`, which keeps `D_aa > 0`.
 //!
-//! A target facet is active when one of its nodes is in contact (see the `tying` module doc). A target
-//! node is tied when `D_aa > 0`; `D_aa` is its lumped area over the tied part of `Γ_T` in both
+//! A target facet is active when one of its nodes is in contact (see the `tying` module doc); its
+//! Gauss points integrate where it faces the source facet they project onto (normals at least 120°
+//! apart), so `Γ_T` may be a body's whole boundary (a PFEM layer's `<name>.surface`). A target node
+//! is tied when it is itself in contact and `D_aa > 0`; `D_aa` is its lumped area over the tied part of `Γ_T` in both
 //! variants (`Σ_a ψ_a = 1`, `∫_f ψ_a = ∫_f N_a`). The integrand `ψ_a N_S,b∘π` is polynomial on a
 //! target facet only between the points where source nodes project into it: in 2D each target
 //! segment is therefore split there and the rule applied on every piece (segment-based
@@ -40,6 +42,13 @@ use strata::plugin::{Params, Tying};
 /// matching meshes, ~1e-17) and dropped, so that they add no coupling to `T̂ᵀ K T̂`; a row then
 /// still sums to 1 within a few times this.
 const NEGLIGIBLE: f64 = 1e-14;
+
+/// A target facet and a source facet face each other (and the target's Gauss points project
+/// onto the source) when their outward normals make an angle of at least 120°: `n_T·n_S ≤ −0.5`.
+/// Interface facets of layers are within a few degrees of opposite; a layer's side standing on the
+/// layer below is at 90° and is not interface. The margin leaves curved and wavy interfaces
+/// (a bulging substrate, a remeshed surface with kinks of a few tens of degrees) tied.
+const FACING_COSINE: f64 = 0.5;
 
 /// The test functions of the weak continuity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -113,12 +122,17 @@ impl TransmissionMatrix {
             // piecewise-polynomial integrand exactly; 3D: the facet's rule.
             let points = if n == 2 { segment_rule(&rule, x, facet, &source_nodes, h) } else { rule.clone() };
             // π(x_g) for every Gauss point, within twice the facet size (the facet's active node is
-            // within h of Γ_S, its Gauss points within 2h).
+            // within h of Γ_S, its Gauss points within 2h), where the target facet faces the
+            // source facet: the side of a layer standing on the one below (the whole boundary
+            // being the target) meets the surface at a right angle and is not interface.
+            let normal = target.normal[f];
             let projected: Vec<Option<Projection>> = points
                 .iter()
                 .map(|(l, _)| {
                     let xg: Vector3<f64> = (0..n).map(|i| x[facet[i]] * l[i]).sum();
-                    source.project(&xg, 2.0 * h).filter(|p| p.orthogonal)
+                    source
+                        .project(&xg, 2.0 * h)
+                        .filter(|p| p.orthogonal && normal.dot(&source.surface().normal[p.facet]) <= -FACING_COSINE)
                 })
                 .collect();
             let dual = self.multiplier == Multiplier::Dual && projected.iter().all(Option::is_some);
@@ -133,7 +147,13 @@ impl TransmissionMatrix {
             }
         }
         Ok((0..data.nodes.len())
-            .filter(|&i| d[i] > 0.0)
+            // A node is tied only where it is itself in contact: a node of an active facet that
+            // stands off the surface (the top of a layer's side) would otherwise be held by the
+            // sliver of its facet's rule that lies on Γ_S (a weight D_aa of 1e-5 h, and a traction
+            // of MPa from R_a / D_aa).
+            .filter(|&i| {
+                d[i] > 0.0 && contact[i].is_some_and(|p| in_contact(&p, self.penetration_tolerance, data.size[i]))
+            })
             .map(|i| TiedNode {
                 node: data.nodes[i],
                 weight: d[i],
