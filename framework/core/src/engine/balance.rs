@@ -27,18 +27,23 @@ pub struct MeasureBalance {
     /// density) by the remeshes: material a new boundary leaves out or takes in, and the error
     /// of the volume-ratio projection. Reported, never rescaled away.
     pub remeshing_mass: f64,
+    /// Measure of the cells cut from a layer when the nozzle leaves it (engine/layers.rs).
+    pub cut: f64,
+    /// Their stress-free measure `Σ V/J`.
+    pub cut_mass: f64,
 }
 
 impl MeasureBalance {
-    /// Net change of the material's measure at `current`: `current − initial − created`.
+    /// Net change of the material's measure at `current`: `current − initial − created + cut`.
     pub fn net_change(&self, current: f64) -> f64 {
-        current - self.initial - self.created
+        current - self.initial - self.created + self.cut
     }
 
     /// Change of the mass over the reference density at stress-free measure `stress_free`:
-    /// `stress_free − initial − created_mass` (the initial material is stress-free, `J = 1`).
+    /// `stress_free − initial − created_mass + cut_mass` (the initial material is stress-free,
+    /// `J = 1`).
     pub fn mass_change(&self, stress_free: f64) -> f64 {
-        stress_free - self.initial - self.created_mass
+        stress_free - self.initial - self.created_mass + self.cut_mass
     }
 }
 

@@ -62,8 +62,8 @@ pub struct SimulationState {
     pub phase_times: PhaseTimes,
     /// The integrator's own history ([`crate::plugin::TimeIntegrator::save_state`]).
     pub integrator: Vec<f64>,
-    /// The measure balance: initial, extruded, created, remeshing, remeshing_mass, created_mass
-    /// ([`super::MeasureBalance`]).
+    /// The measure balance: initial, extruded, created, remeshing, remeshing_mass, created_mass,
+    /// cut, cut_mass ([`super::MeasureBalance`]).
     pub process: Vec<f64>,
     /// The contact set, 4 numbers per contact: node, obstacle, face axis, upper face (0/1).
     pub contacts: Vec<usize>,
@@ -142,7 +142,7 @@ impl Simulation {
             integrator: self.plugins.integrator.save_state(),
             process: {
                 let b = &self.measure_balance;
-                vec![b.initial, b.extruded, b.created, b.remeshing, b.remeshing_mass, b.created_mass]
+                vec![b.initial, b.extruded, b.created, b.remeshing, b.remeshing_mass, b.created_mass, b.cut, b.cut_mass]
             },
             contacts: self.contacts.iter().flat_map(|c| [c.node, c.obstacle, c.axis, c.upper as usize]).collect(),
             released: self.released.clone(),
@@ -230,6 +230,9 @@ impl Simulation {
             remeshing: process[3],
             remeshing_mass: process[4],
             created_mass: process[5],
+            // Checkpoints written before layered prints existed hold 6 entries: nothing was cut.
+            cut: process.get(6).copied().unwrap_or(0.0),
+            cut_mass: process.get(7).copied().unwrap_or(0.0),
         };
         self.contacts = contacts
             .chunks_exact(4)

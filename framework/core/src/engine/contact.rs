@@ -45,9 +45,16 @@ const PENETRATION: f64 = 1e-3;
 /// Most passes of one step (detection + re-solves with added contacts).
 pub(crate) const MAX_CONTACT_PASSES: usize = 5;
 
-/// Box of obstacle `o` at time `t`.
+/// Box of obstacle `o` at time `t` (the start of a step).
 fn box_at(o: &RigidObstacle, t: f64) -> Result<(Vector3<f64>, Vector3<f64>), String> {
     let d = o.offset(t).map_err(|e| format!("motion of obstacle `{}`: {e}", o.name))?;
+    Ok((o.lower + d, o.upper + d))
+}
+
+/// Box of obstacle `o` at the end `t` of an attempt: the limit from before `t`, so that a nozzle's
+/// jump to a new layer at `t` falls between two steps (the run lands a step on it).
+fn box_before(o: &RigidObstacle, t: f64) -> Result<(Vector3<f64>, Vector3<f64>), String> {
+    let d = o.offset_before(t).map_err(|e| format!("motion of obstacle `{}`: {e}", o.name))?;
     Ok((o.lower + d, o.upper + d))
 }
 
@@ -82,7 +89,7 @@ impl Simulation {
         let dim = self.dim();
         let t = self.time + dt;
         let touch = TOUCH * self.scales.length;
-        let boxes: Vec<_> = obstacles.iter().map(|o| box_at(o, t)).collect::<Result<_, _>>()?;
+        let boxes: Vec<_> = obstacles.iter().map(|o| box_before(o, t)).collect::<Result<_, _>>()?;
         let used = self.used_nodes();
         let mut contacts: Vec<Contact> = std::mem::take(&mut self.contacts);
         // A kept contact ends where the node has slid off its face (past the face's edges).
@@ -139,7 +146,7 @@ impl Simulation {
         }
         let dim = self.dim();
         let per = dim + 1;
-        let boxes: Vec<_> = obstacles.iter().map(|o| box_at(o, t)).collect::<Result<_, _>>()?;
+        let boxes: Vec<_> = obstacles.iter().map(|o| box_before(o, t)).collect::<Result<_, _>>()?;
         let tolerance = PENETRATION * self.mean_cell_size();
         let n_nodes = self.model.mesh.n_nodes();
         let mut taken = vec![[false; 3]; n_nodes];
@@ -204,7 +211,7 @@ impl Simulation {
         if self.contacts.is_empty() {
             return Ok(Vec::new());
         }
-        let now: Vec<_> = obstacles.iter().map(|o| box_at(o, t)).collect::<Result<_, _>>()?;
+        let now: Vec<_> = obstacles.iter().map(|o| box_before(o, t)).collect::<Result<_, _>>()?;
         let start: Vec<_> = obstacles.iter().map(|o| box_at(o, self.time)).collect::<Result<_, _>>()?;
         let per = self.dim() + 1;
         Ok(self
@@ -243,7 +250,7 @@ impl Simulation {
             .process
             .obstacles
             .iter()
-            .map(|o| Ok((box_at(o, self.time)?.0 - box_at(o, self.time - h)?.0) / h))
+            .map(|o| Ok((box_before(o, self.time)?.0 - box_at(o, self.time - h)?.0) / h))
             .collect::<Result<_, String>>()?;
         for (dof, c) in self.contact_dofs() {
             let k = dof % per;

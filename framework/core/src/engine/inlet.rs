@@ -33,7 +33,7 @@ impl Simulation {
     /// inlet node, and the relative downward motion `δ = ∫ Q dt / d` (see the module).
     pub(crate) fn inlet_increment(&self, t: f64) -> Result<Option<(Vector3<f64>, f64)>, String> {
         let Some(inlet) = &self.model.process.inlet else { return Ok(None) };
-        let motion = inlet.motion.position(t)? - inlet.motion.position(self.time)?;
+        let motion = inlet.motion.position_before(t)? - inlet.motion.position(self.time)?;
         let extruded = inlet.rate.extruded(self.time, t)?;
         if !(extruded.is_finite() && extruded >= 0.0) {
             return Err(format!(
@@ -63,7 +63,8 @@ impl Simulation {
             if level - row_y < inlet.spacing * (1.0 - STRIP_SLACK) {
                 return Ok(rows);
             }
-            self.add_strip(&row, row_y + inlet.spacing, inlet.block, &inlet.set)?;
+            let block = self.printing_block(&inlet)?;
+            self.add_strip(&row, row_y + inlet.spacing, block, &inlet.set)?;
             rows += 1;
         }
     }

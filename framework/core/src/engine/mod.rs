@@ -12,6 +12,7 @@ mod contact;
 mod failure;
 mod gather;
 mod inlet;
+mod layers;
 mod newton;
 mod process;
 mod projection;
@@ -30,6 +31,7 @@ pub use balance::MeasureBalance;
 pub use bodies::{PfemBody, surface_set_name};
 pub use buckling_mode::BucklingMode;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
+pub use layers::{LayerPlan, LayerStart};
 pub use failure::{
     EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, RATE_GROWTH, RATE_HISTORY, StructureState,
 };

@@ -140,6 +140,7 @@ pub fn run_with(
     while sim.time < control.end_time - eps {
         let remaining = control.end_time - sim.time;
         let step = if remaining < h + eps { remaining } else { h };
+        let step = sim.land_on_layer_change(step, eps);
         match sim.advance(step) {
             Ok(report) => {
                 h = sim.settings.next_step(report.dt, report.newton_iterations(), report.cuts, control.dt);

@@ -122,4 +122,6 @@ pub struct RunCounters {
     pub inlet_rows: usize,
     /// Extra solves of a step because a free node went through an obstacle.
     pub contact_passes: usize,
+    /// Layers started as new PFEM bodies (engine/layers.rs), after the first.
+    pub layers_started: usize,
 }

@@ -1,4 +1,4 @@
-//! One time step: activate (`activation.rs`) → extrude (`inlet.rs`) → remesh if due
+//! One time step: activate (`activation.rs`) → start a layer (`layers.rs`) → extrude (`inlet.rs`) → remesh if due
 //! (`remesh.rs`) → detect contact (`contact.rs`) → tying constraint → geometry and pattern →
 //! predict → Newton → (re-solve while nodes went through an obstacle) → commit, or cut the step
 //! and retry from predict.
@@ -218,6 +218,13 @@ impl Simulation {
             self.phase_times.add(Phase::Activation, start);
         }
         let start = Instant::now();
+        let started = self.start_due_layers().map_err(|e| setup_failure(self.time, dt, "starting a new layer", e));
+        let started = started.map_err(|f| self.stop_step(f, &start_of_step))?;
+        if !started.is_empty() {
+            // The cut renumbered the nodes of the contact set: a cut attempt restores this one.
+            start_of_step.remeshed = true;
+            (start_of_step.contacts, start_of_step.released) = (self.contacts.clone(), self.released.clone());
+        }
         let rows = self.extrude_due().map_err(|e| setup_failure(self.time, dt, "extruding new rows at the inlet", e));
         let rows = rows.map_err(|f| self.stop_step(f, &start_of_step))?;
         if rows > 0 {

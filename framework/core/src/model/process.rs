@@ -61,6 +61,15 @@ impl RigidObstacle {
         }
     }
 
+    /// Rigid translation from `t = 0` to the limit from before `t` (at a nozzle's change of
+    /// layer: the position it leaves).
+    pub fn offset_before(&self, t: f64) -> Result<Vector3<f64>, String> {
+        match &self.motion {
+            None => Ok(Vector3::zeros()),
+            Some(m) => Ok(m.position_before(t)? - m.position(0.0)?),
+        }
+    }
+
     /// Checks the corners (finite, `lower < upper` in the first `dim` components).
     pub fn validate(&self, dim: usize) -> Result<(), String> {
         for i in 0..dim {
@@ -110,6 +119,8 @@ pub struct Inlet {
     pub set: String,
     /// Block of the new cells.
     pub block: usize,
+    /// Every layer of the path its own body (`nozzle.layer_bodies`); `None`: one body.
+    pub layers: Option<crate::engine::LayerPlan>,
 }
 
 impl Inlet {
@@ -132,6 +143,7 @@ impl std::fmt::Debug for Inlet {
             .field("spacing", &self.spacing)
             .field("set", &self.set)
             .field("block", &self.block)
+            .field("layers", &self.layers)
             .finish()
     }
 }

@@ -342,6 +342,7 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         activated_cells,
         inlet_rows,
         contact_passes,
+        layers_started,
     } = *c;
     vec![
         ("steps", steps),
@@ -356,6 +357,7 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         ("activated_cells", activated_cells),
         ("inlet_rows", inlet_rows),
         ("contact_passes", contact_passes),
+        ("layers_started", layers_started),
     ]
 }
 
@@ -375,6 +377,7 @@ fn counters_from(saved: &BTreeMap<String, usize>) -> RunCounters {
         activated_cells: get("activated_cells"),
         inlet_rows: get("inlet_rows"),
         contact_passes: get("contact_passes"),
+        layers_started: get("layers_started"),
     }
 }
 

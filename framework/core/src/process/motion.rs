@@ -22,6 +22,18 @@ pub trait NozzleMotion: Send + Sync {
         Ok((self.position(t + h)? - self.position(t - h)?) / (2.0 * h))
     }
 
+    /// The limit of the position from before `t`, m: differs from [`position`](Self::position)
+    /// only at a jump (a path's change of layer). The default: the position (a continuous motion).
+    fn position_before(&self, t: f64) -> Result<Vector3<f64>, String> {
+        self.position(t)
+    }
+
+    /// The instants the nozzle jumps to a new layer, s (increasing). The default: none (a function
+    /// of time has no layers).
+    fn layer_changes(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// Length travelled from `t0` to `t1 ≥ t0`, `L = ∫ |ẋ| dt`, m. The default is the length of
     /// the polyline through the positions at [`TRAVEL_CHORDS`] + 1 equally spaced times: exact
     /// for a straight move at any (even varying) speed and for a rest; on a curve of curvature
@@ -48,6 +60,14 @@ impl NozzleMotion for NozzlePath {
 
     fn velocity(&self, t: f64) -> Result<Vector3<f64>, String> {
         Ok(NozzlePath::velocity(self, t))
+    }
+
+    fn position_before(&self, t: f64) -> Result<Vector3<f64>, String> {
+        Ok(NozzlePath::position_before(self, t))
+    }
+
+    fn layer_changes(&self) -> Vec<f64> {
+        self.layer_change_times()
     }
 
     /// Exactly `s(t1) − s(t0)` ([`NozzlePath::arc_length`]): dwells add nothing, and neither do

@@ -9,6 +9,11 @@ use nalgebra::Vector3;
 /// segment ended.
 pub const CONTINUITY_TOLERANCE: f64 = 1e-9;
 
+/// Relative time (of the path's duration, at least 1 s) within which a time just after a jump to
+/// a new layer still counts as the jump's instant for [`NozzlePath::position_before`]: far above
+/// the round-off of a few thousand accumulated step sizes (1e-13 relative), far below a step.
+pub const JUMP_TOLERANCE: f64 = 1e-9;
+
 /// A segment and the index of the layer it belongs to.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LayeredSegment {
@@ -205,6 +210,35 @@ impl NozzlePath {
         }
         let p = self.piece_at(tau);
         p.segment.position_at(tau - p.t0).unwrap_or(p.start)
+    }
+
+    /// The limit of the position from before `t`: the same as [`position`](Self::position) except
+    /// at the instant the nozzle jumps to a new layer, where it is the end of the layer it leaves
+    /// (a step that ends there sees no jump; the next one starts on the new layer). "At" is
+    /// within [`JUMP_TOLERANCE`] of the path's duration after the jump: the round-off of the
+    /// accumulated step sizes of a run that lands a step on it.
+    pub fn position_before(&self, t: f64) -> Vector3<f64> {
+        let tau = t - self.start_time;
+        if tau <= 0.0 {
+            return self.start_point();
+        }
+        if tau > self.duration {
+            return self.end_point();
+        }
+        let slack = JUMP_TOLERANCE * self.duration.max(1.0);
+        let i = self.pieces.partition_point(|p| p.t0 < tau).saturating_sub(1);
+        let i = match (i.checked_sub(1), self.pieces[i]) {
+            (Some(j), p) if p.layer != self.pieces[j].layer && tau - p.t0 <= slack => j,
+            _ => i,
+        };
+        let p = &self.pieces[i];
+        p.segment.position_at((tau - p.t0).min(p.segment.duration())).unwrap_or(p.end)
+    }
+
+    /// The instants the nozzle jumps to layers 1, 2, …: the start times of their first segments
+    /// (a leading dwell included), s.
+    pub fn layer_change_times(&self) -> Vec<f64> {
+        self.layers[1..].iter().map(|l| self.start_time + self.pieces[l.first_segment].t0).collect()
     }
 
     /// Nozzle velocity at time `t`: the active segment's (zero during a dwell, before the start

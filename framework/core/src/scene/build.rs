@@ -272,7 +272,7 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     };
 
     // Remeshing and tying: plugins from the registry, only when the effect is on.
-    let bodies = match (fx.remeshing, &scene.remeshing) {
+    let mut bodies = match (fx.remeshing, &scene.remeshing) {
         (true, None) => return Err(err("`effects.remeshing` = true needs a `[remeshing]` table with `plugin`".into())),
         (false, Some(_)) => return Err(err("`[remeshing]` is given but `effects.remeshing` = false".into())),
         (false, None) => Vec::new(),
@@ -308,7 +308,12 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
             }
         }
     };
-    let tying = match (fx.tying, scene.tying.as_slice()) {
+    let layer_bodies = scene.nozzle.as_ref().and_then(|n| n.layer_bodies.as_ref());
+    if layer_bodies.is_some() && !fx.tying {
+        return Err(err("`nozzle.layer_bodies` ties every layer to the one below: set `effects.tying` = true".into()));
+    }
+    let mut tying = match (fx.tying, scene.tying.as_slice()) {
+        (true, []) if layer_bodies.is_some() => Vec::new(),
         (true, []) => return Err(err("`effects.tying` = true needs a `[tying]` table with `plugin`".into())),
         (false, [_, ..]) => return Err(err("`[tying]` is given but `effects.tying` = false".into())),
         (false, []) => Vec::new(),
@@ -343,6 +348,13 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     model.process =
         super::process::build_process(&scene.obstacles, scene.nozzle.as_ref(), &mut model.mesh, dir, registry)
             .map_err(err)?;
+    if let Some(spec) = layer_bodies {
+        let (layers, ties) =
+            super::layers::layer_bodies(spec, scene.remeshing.as_ref(), &mut model, registry).map_err(err)?;
+        bodies = layers;
+        plugin_names.push(("tying (layers)".into(), spec.tying.clone()));
+        tying.splice(0..0, ties);
+    }
     for (i, b) in scene.boundary.iter().enumerate() {
         add_boundary(&mut model, b, &format!("boundary[{i}]")).map_err(err)?;
     }

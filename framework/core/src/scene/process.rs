@@ -252,6 +252,7 @@ pub(crate) fn build_process(
         ));
     }
     mesh.node_sets.insert(INLET_SET.to_string(), row);
-    process.inlet = Some(Inlet { motion, rate, width: d, inlet_height, spacing, set: INLET_SET.to_string(), block });
+    process.inlet =
+        Some(Inlet { motion, rate, width: d, inlet_height, spacing, set: INLET_SET.to_string(), block, layers: None });
     Ok(process)
 }

@@ -235,6 +235,20 @@ pub struct NozzleSpec {
     /// Node set of the initial mesh holding the inlet row (default `top`).
     #[serde(default = "default_inlet_set")]
     pub inlet_set: String,
+    /// Every layer of the path its own PFEM body, tied to the layer below.
+    pub layer_bodies: Option<LayerBodiesSpec>,
+}
+
+/// `[nozzle.layer_bodies]`: the tying of every layer to the one below.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerBodiesSpec {
+    /// Registry name of the tying plugin (`transmission_matrix`: the seed paper).
+    pub tying: String,
+    /// Its parameters except `target` and `source` (set to `layer_k.surface` and
+    /// `layer_{k-1}.surface`).
+    #[serde(default)]
+    pub parameters: toml::Table,
 }
 
 fn default_inlet_set() -> String {
