@@ -88,6 +88,14 @@ impl Simulation {
         plan.changes.iter().map(|&t| t - self.time).find(|&d| d > eps && d < h + eps).map_or(h, |d| d)
     }
 
+    /// The change of layer strictly inside the step `(t, t + h)` beyond the landing tolerance, if
+    /// any: a step that crossed it would carry the inlet row and the nozzle walls through the jump.
+    pub(crate) fn layer_change_within(&self, h: f64) -> Option<f64> {
+        let plan = self.model.process.inlet.as_ref().and_then(|i| i.layers.as_ref())?;
+        let eps = 1e-9 * self.scales_time();
+        plan.changes.iter().copied().find(|&t| t > self.time + eps && t < self.time + h - eps)
+    }
+
     /// A time scale for the landing tolerance: the largest change time, at least 1 s.
     fn scales_time(&self) -> f64 {
         let plan = self.model.process.inlet.as_ref().and_then(|i| i.layers.as_ref());

@@ -32,4 +32,21 @@ impl Simulation {
         }
         Ok(out)
     }
+
+    /// The force the inlet row exerts on the material at the last accepted step (the reactions
+    /// `R = f_int − f_ext` at its prescribed dofs), N (per unit depth in 2D); zero without an
+    /// inlet or before the first step.
+    pub fn inlet_force(&self) -> nalgebra::Vector3<f64> {
+        let per = self.dim() + 1;
+        let mut force = nalgebra::Vector3::zeros();
+        if self.support_forces.len() != self.model.mesh.n_nodes() * per {
+            return force;
+        }
+        for n in self.inlet_row() {
+            for k in 0..self.dim() {
+                force[k] += self.support_forces[n * per + k];
+            }
+        }
+        force
+    }
 }

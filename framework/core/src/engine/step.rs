@@ -202,6 +202,15 @@ impl Simulation {
             advice: format!("the step could not be set up ({what}); this is not a matter of step size"),
             evidence: None,
         };
+        if let Some(change) = self.layer_change_within(dt) {
+            let e = format!(
+                "the step from t = {:e} s to {:e} s crosses the nozzle's change of layer at {change:e} s; a step must \
+                 end on it (the time loop lands on it)",
+                self.time,
+                self.time + dt
+            );
+            return Err(setup_failure(self.time, dt, "process", e));
+        }
         let mut start_of_step = StepStart {
             active_cells: self.activation.as_ref().map_or(0, |a| a.n_active()),
             contacts: self.contacts.clone(),

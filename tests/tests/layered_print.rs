@@ -1,0 +1,113 @@
+//! Example 04 (examples/04_three_layers_2d): three layers printed one on the other, each its own
+//! PFEM body tied to the layer below (engine/layers.rs), run to its end (15 s in the test
+//! profile). What can fail: the force balance of every step (bed, walls and inlet against the
+//! weight of all layers: a tie that leaked force or a layer outside the gravity sum), the mass
+//! of every layer against the inlet integral of the rate script (a lost or doubled row, material
+//! cut or created twice), the mass of a layer once left (a remesh or cut that eats the layer
+//! below), and the sign of the substrate's deformation.
+
+use nalgebra::Vector3;
+use std::path::Path;
+use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
+use strata::scene::{build, load_scene, scene_dir};
+
+const DENSITY: f64 = 2070.0;
+const GRAVITY: f64 = 9.81;
+
+fn simulation(overrides: &[&str]) -> (Simulation, RunControl) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/scene.toml");
+    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    overrides.push("output.every=0".into());
+    let scene = load_scene(&path, &overrides).expect("example 04 loads");
+    let mut registry = strata_builtin::builtin_registry();
+    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
+    let built = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
+    (Simulation::new(built.model, built.plugins, built.settings).expect("valid model"), built.control)
+}
+
+/// Example 04's slot (d × inlet height), its row spacing, the rate `Q = k_Q v h` and its ramp.
+const SLOT_AREA: f64 = 0.04 * 0.02;
+const SLOT_WIDTH: f64 = 0.04;
+const ROW_SPACING: f64 = 0.005;
+const RATE: f64 = 1.0 * 0.05 * 0.02;
+const RAMP: f64 = 0.2;
+/// The instants the nozzle changes layer and the end of the print, s.
+const CHANGES: [f64; 2] = [4.8, 8.8];
+const END: f64 = 12.8;
+
+/// `∫_0^t Q dt` of example 04's rate (rate.rhai: ramped linearly over 0.2 s), m².
+fn extruded(t: f64) -> f64 {
+    if t <= RAMP { RATE * t * t / (2.0 * RAMP) } else { RATE * (t - RAMP / 2.0) }
+}
+
+/// Height of body `body`'s top at `x` (largest y of its nodes within 3 mm of x), m.
+fn height(sim: &Simulation, body: usize, x: f64) -> f64 {
+    let (_, nodes) = sim.bodies_of_cells_and_nodes().expect("layer bodies");
+    let p = &sim.model.mesh.nodes;
+    (0..p.len()).filter(|&n| nodes[n] == body && (p[n].x - x).abs() < 0.003).map(|n| p[n].y).fold(f64::NAN, f64::max)
+}
+
+/// Per accepted step: the time, the vertical force balance `(obstacles + inlet)_y / W`, the
+/// bodies' stress-free measures and the height of layer 1 at mid-length.
+#[derive(Default)]
+struct Record {
+    rows: Vec<(f64, f64, Vec<f64>, f64)>,
+}
+
+impl Observer for Record {
+    fn step_done(&mut self, sim: &Simulation, _: &StepReport) -> Result<(), String> {
+        let masses = sim.body_stress_free_measures();
+        let weight = DENSITY * GRAVITY * masses.iter().sum::<f64>();
+        let obstacles: Vector3<f64> = sim.obstacle_forces().iter().sum();
+        let inlet = sim.inlet_force();
+        self.rows.push((sim.time, (obstacles.y + inlet.y) / weight, masses, height(sim, 0, 0.1)));
+        Ok(())
+    }
+}
+
+/// The state of the last step ending at or before `t`.
+fn at(rows: &[(f64, f64, Vec<f64>, f64)], t: f64) -> &(f64, f64, Vec<f64>, f64) {
+    rows.iter().rev().find(|r| r.0 <= t + 1e-9).expect("a step before t")
+}
+
+fn print(overrides: &[&str]) -> Record {
+    let (mut sim, control) = simulation(overrides);
+    let mut record = Record::default();
+    run(&mut sim, control, &mut record).expect("example 04 runs to its end");
+    record
+}
+
+/// Equilibrium, mass and the substrate's deformation of the three-layer print.
+#[test]
+fn three_layers_balance_their_weight_and_mass_and_settle_the_first_layer() {
+    let record = print(&[]);
+    let rows = &record.rows;
+    // Equilibrium (quasi-static) at every step: the bed, the nozzle walls and the inlet row carry
+    // the weight of all layers, through the ties. Newton's tolerance (relative 1e-8 of residuals
+    // of the order of the weight); measured 1e-15.
+    for (t, ratio, masses, _) in rows {
+        assert!((ratio - 1.0).abs() < 1e-6, "t = {t}: (obstacles + inlet)_y / W = {ratio}, masses {masses:?}");
+    }
+    // Mass of every layer when the nozzle leaves it, against the slot's initial material plus
+    // the inlet integral over the layer's span, ∫ Q dt (rate.rhai, in closed form). The two
+    // differ by the inlet row's partial strip (below d·s, not yet cells) and the inlet's
+    // compression, which makes the stress-free measure of new cells larger by |p|/K ≈ 1 % (p ≈
+    // −ρ g 4 cm at the inlet, K = 65 kPa), and by the remeshes (−4e-5 over the print).
+    let spans = [(0.0, CHANGES[0]), (CHANGES[0], CHANGES[1]), (CHANGES[1], END)];
+    for (k, &(from, to)) in spans.iter().enumerate() {
+        let mass = at(rows, to - 1e-6).2[k];
+        let expected = SLOT_AREA + extruded(to) - extruded(from);
+        eprintln!("layer {}: Σ V/J = {mass:.6e} m², slot + ∫Q dt = {expected:.6e} m²", k + 1);
+        assert!((mass - expected).abs() <= SLOT_WIDTH * ROW_SPACING + 0.015 * expected, "layer {}", k + 1);
+    }
+    // The layers below keep their mass once left (the cut is the only loss, at the change).
+    let (after_cut, end) = (at(rows, CHANGES[0] + 0.03).2[0], at(rows, END).2[0]);
+    assert!((end / after_cut - 1.0).abs() < 1e-3, "layer 1: {after_cut} after its cut, {end} at the end");
+    // The first layer at mid-length (x = 0.1 m) once one, two and three layers are printed: the
+    // layers above compress it. Measured: 20.07, 20.00 and 19.94 mm, an elastic 0.3 % per layer
+    // (the substrate does not yield at example 02's yield stress of 600 Pa; the seed paper's
+    // §4.2 finds a larger, viscoplastic change with the second layer, for its own material).
+    let [h1, h2, h3] = [CHANGES[0] - 1e-6, CHANGES[1] - 1e-6, END].map(|t| at(rows, t).3);
+    eprintln!("layer 1 at x = 0.1 m: {h1:.5} m, {h2:.5} m, {h3:.5} m after 1, 2, 3 layers");
+    assert!(h2 < h1 && h3 < h2, "heights {h1} {h2} {h3}");
+}
