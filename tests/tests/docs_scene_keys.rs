@@ -99,6 +99,7 @@ fn every_key_table_of_the_scene_docs_is_the_schema() {
         ("Remesher: `pfem_2d`", fields(&pfem)),
         ("`[[obstacles]]`", fields(serde_introspect::<ObstacleSpec>())),
         ("`[nozzle]`", fields(serde_introspect::<NozzleSpec>())),
+        ("**`[nozzle.layer_bodies]`**", fields(serde_introspect::<LayerBodiesSpec>())),
         ("`[verification]`", fields(serde_introspect::<VerificationSpec>())),
     ];
     let tables = key_tables(&docs);

@@ -51,7 +51,8 @@ impl Simulation {
     fn printing_layer(&self, plan: &LayerPlan) -> Option<usize> {
         let row = self.inlet_row();
         let mesh = &self.model.mesh;
-        let block = (0..mesh.n_cells()).find(|&c| mesh.cell(c).iter().any(|n| row.contains(n))).map(|c| mesh.cell_block[c]);
+        let block =
+            (0..mesh.n_cells()).find(|&c| mesh.cell(c).iter().any(|n| row.contains(n))).map(|c| mesh.cell_block[c]);
         block.and_then(|b| plan.blocks.iter().position(|&l| l == b))
     }
 
@@ -71,9 +72,9 @@ impl Simulation {
         let due = plan.changes.iter().filter(|&&t| t <= self.time + eps).count();
         let mut started = Vec::new();
         loop {
-            let current = self.printing_layer(&plan).ok_or_else(|| {
-                "layered print: the inlet row's cells belong to no layer block".to_string()
-            })?;
+            let current = self
+                .printing_layer(&plan)
+                .ok_or_else(|| "layered print: the inlet row's cells belong to no layer block".to_string())?;
             if current >= due {
                 return Ok(started);
             }
@@ -132,9 +133,8 @@ impl Simulation {
             let [a, b, p] = [0, 1, 2].map(|i| position(old.cell(c)[i]));
             ((b - a).x * (p - a).y - (b - a).y * (p - a).x) / 2.0 <= min_area
         };
-        let kept: Vec<usize> = (0..old.n_cells())
-            .filter(|&c| old.cell_block[c] != below || !(above(c) || flattened(c)))
-            .collect();
+        let kept: Vec<usize> =
+            (0..old.n_cells()).filter(|&c| old.cell_block[c] != below || !(above(c) || flattened(c))).collect();
         let mut used = vec![false; old.n_nodes()];
         kept.iter().for_each(|&c| old.cell(c).iter().for_each(|&n| used[n] = true));
         let kept_nodes: Vec<usize> = (0..old.n_nodes()).filter(|&n| used[n]).collect();

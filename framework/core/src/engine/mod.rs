@@ -31,10 +31,10 @@ pub use balance::MeasureBalance;
 pub use bodies::{PfemBody, surface_set_name};
 pub use buckling_mode::BucklingMode;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
-pub use layers::{LayerPlan, LayerStart};
 pub use failure::{
     EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, RATE_GROWTH, RATE_HISTORY, StructureState,
 };
+pub use layers::{LayerPlan, LayerStart};
 pub use newton::{IterationNorms, NewtonFailure, NewtonReport};
 pub use run::{CheckpointPolicy, Observer, RunControl, RunError, RunOptions, run, run_with};
 pub use settings::{AdaptiveStepping, LineSearch, NewtonSettings};

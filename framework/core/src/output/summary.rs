@@ -80,7 +80,9 @@ pub struct MeasureSummary {
     pub created: f64,
     /// Accumulated change by the remeshes, `Σ (after − before)`.
     pub remeshing: f64,
-    /// The material's net change, `current − initial − created`.
+    /// Measure cut from the layers the nozzle left (layered prints, engine/layers.rs).
+    pub cut: f64,
+    /// The material's net change, `current − initial − created + cut`.
     pub net_change: f64,
     /// `net_change / (initial + created)`.
     pub relative_net_change: f64,
@@ -89,13 +91,16 @@ pub struct MeasureSummary {
     /// Stress-free measure of the created material (inlet rows at the inlet's pressure,
     /// activated cells), `Σ V/J` over the new cells when they were made.
     pub created_mass: f64,
-    /// Relative mass change, `(stress_free − initial − created_mass) / (initial + created_mass)`.
+    /// Stress-free measure of the cut material.
+    pub cut_mass: f64,
+    /// Relative mass change, `(stress_free − initial − created_mass + cut_mass) / (initial +
+    /// created_mass)`.
     pub relative_mass_change: f64,
     /// Change of the stress-free measure by the remeshes (material a new boundary left out or
     /// took in, and the projection error of `J`), accumulated.
     pub remeshing_mass: f64,
     /// Relative mass change that neither the inlet, the activation nor the remeshes explain,
-    /// `(stress_free − initial − created_mass − remeshing_mass) / (initial + created_mass)`: the time
+    /// `(stress_free − initial − created_mass + cut_mass − remeshing_mass) / (initial + created_mass)`: the time
     /// steps conserve the stress-free measure exactly (engine/volume.rs), so this is round-off
     /// unless something loses or gains material unreported.
     pub relative_unexplained_mass_change: f64,
@@ -144,10 +149,12 @@ pub fn summarize(
         extruded: balance.extruded,
         created: balance.created,
         remeshing: balance.remeshing,
+        cut: balance.cut,
         net_change: balance.net_change(current),
         relative_net_change: balance.net_change(current) / (balance.initial + balance.created),
         stress_free,
         created_mass: balance.created_mass,
+        cut_mass: balance.cut_mass,
         relative_mass_change: balance.mass_change(stress_free) / (balance.initial + balance.created_mass),
         remeshing_mass: balance.remeshing_mass,
         relative_unexplained_mass_change: (balance.mass_change(stress_free) - balance.remeshing_mass)

@@ -48,9 +48,8 @@ pub(crate) fn layer_bodies(
         blocks.push(mesh.block_names.len() - 1);
         model.materials.push(model.materials[first_block].clone());
     }
-    let (info, _) = registry
-        .get(PluginKind::Remesher, &remeshing.plugin)
-        .map_err(|e| format!("`remeshing.plugin`: {e}"))?;
+    let (info, _) =
+        registry.get(PluginKind::Remesher, &remeshing.plugin).map_err(|e| format!("`remeshing.plugin`: {e}"))?;
     let params = info.validate(Some(&remeshing.parameters), "remeshing.parameters")?;
     let mut bodies = Vec::with_capacity(blocks.len());
     for k in 1..=blocks.len() {

@@ -19,8 +19,8 @@ pub mod suggest;
 
 pub(crate) use build::check_libraries_loaded;
 pub use build::{BuiltScene, Probe, ProbeQuantity, build, build_material, load_libraries};
-pub(crate) use load::describe;
 pub use layers::layer_name;
+pub(crate) use load::describe;
 pub use load::{SceneError, load_scene, load_scene_table, parse_scene, scene_dir};
 pub use overrides::apply_override;
 pub use plan::plan;
