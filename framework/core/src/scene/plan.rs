@@ -84,6 +84,15 @@ pub fn plan(built: &BuiltScene) -> String {
     }
     let process = &built.model.process;
     if let Some(inlet) = &process.inlet {
+        if let Some(plan) = &inlet.layers {
+            let times: Vec<String> = plan.changes.iter().map(|t| format!("{t}")).collect();
+            line(format!(
+                "start a layer at t = {} s: cut the layer left flat along the outlet, fill the slot with the next \
+                 layer's body (layer_2 … layer_{})",
+                times.join(", "),
+                plan.blocks.len()
+            ));
+        }
         let across = mesh.node_sets.get(&inlet.set).map_or(0, |row| row.len().saturating_sub(1));
         line(format!(
             "inlet: create a row of {across} × 2 cells (height {} m) when the inlet row has moved that far below the inlet level",

@@ -56,6 +56,13 @@ fn nozzle_motion(
     if origin.iter().any(|x| !x.is_finite()) {
         return Err(format!("`nozzle.origin` = {:?}: coordinates must be finite (m)", spec.origin));
     }
+    if spec.path != "straight" && (spec.layers.is_some() || spec.time_gap.is_some()) {
+        return Err(format!(
+            "`nozzle.layers` and `nozzle.time_gap` are for a straight path; `nozzle.path` = \"{}\" builds its own \
+             layers",
+            spec.path
+        ));
+    }
     if let Some(t) = toolpath {
         check_origin(spec, origin, t.path().start_point(), &spec.path)?;
         return Ok(Arc::new(t.path().clone()));
@@ -93,7 +100,22 @@ fn nozzle_motion(
     }
     let length = positive(spec.length.ok_or("`nozzle.length` (m) is required for a straight path")?, "nozzle.length")?;
     let speed = positive(spec.speed.ok_or("`nozzle.speed` (m/s) is required for a straight path")?, "nozzle.speed")?;
-    Ok(Arc::new(line(origin, origin + Vector3::new(length, 0.0, 0.0), speed)?))
+    let one = line(origin, origin + Vector3::new(length, 0.0, 0.0), speed)?;
+    let layers = spec.layers.unwrap_or(1);
+    if layers == 0 {
+        return Err("`nozzle.layers` = 0: a print has at least one layer".into());
+    }
+    let time_gap = spec.time_gap.unwrap_or(0.0);
+    if !(time_gap.is_finite() && time_gap >= 0.0) {
+        return Err(format!("`nozzle.time_gap` = {time_gap}: must be a finite number ≥ 0 (s)"));
+    }
+    // The nominal layer height k_Q h (numerics §12).
+    let height = spec.flow_factor.unwrap_or(1.0) * spec.standoff;
+    let mut path = one.clone();
+    for k in 1..layers {
+        path = path.stack(&one.translated(Vector3::new(0.0, k as f64 * height, 0.0)), time_gap)?;
+    }
+    Ok(Arc::new(path))
 }
 
 /// The inlet rate: the script `nozzle.rate` (without `flow_factor`, `ramp_time`), the E axis of

@@ -204,6 +204,11 @@ pub struct NozzleSpec {
     pub length: Option<f64>,
     /// Printing speed `v` of a straight path, m/s (also the `v` of `Q = k_Q v h`).
     pub speed: Option<f64>,
+    /// Layers of a straight path (default 1): layer `k` is the line raised by `k·k_Q h`, the
+    /// nozzle jumping back to its start after `time_gap`.
+    pub layers: Option<usize>,
+    /// Pause before every layer after the first of a straight path, s (default 0).
+    pub time_gap: Option<f64>,
     /// Slot width `d`, m.
     pub width: f64,
     /// Standoff `h`: height of the outlet above the print bed, m (the `h` of `Q = k_Q v h`).
