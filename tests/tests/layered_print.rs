@@ -111,3 +111,20 @@ fn three_layers_balance_their_weight_and_mass_and_settle_the_first_layer() {
     eprintln!("layer 1 at x = 0.1 m: {h1:.5} m, {h2:.5} m, {h3:.5} m after 1, 2, 3 layers");
     assert!(h2 < h1 && h3 < h2, "heights {h1} {h2} {h3}");
 }
+
+/// The layer change of `study_base.toml` (the built-in straight path) falls on a step boundary,
+/// t = 4.0 s = 200 steps of 0.02 s. The wall velocity after the first step of layer 2 was taken
+/// from `t_{n+1} − h`, which round-off put just before the jump: the walls seemed to move the
+/// whole jump back (−9.95 m/s), the contact nodes took that velocity, and the next step inverted
+/// the new layer's cells at every step size (3 cuts, then a numerical failure at 4.0225 s).
+#[test]
+fn a_layer_change_on_a_step_boundary_starts_the_next_layer_cleanly() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/study_base.toml");
+    let scene = load_scene(&path, &["time.end=4.5".into(), "output.every=0".into()]).expect("loads");
+    let registry = strata_builtin::builtin_registry();
+    let built = build(&scene, "study_base.toml", &scene_dir(&path), &registry).expect("builds");
+    let mut sim = Simulation::new(built.model, built.plugins, built.settings).expect("valid model");
+    run(&mut sim, built.control, &mut ()).expect("the print runs into its second layer");
+    assert_eq!(sim.counters.cuts, 0, "no step needed a cut");
+    assert_eq!(sim.counters.layers_started, 1);
+}

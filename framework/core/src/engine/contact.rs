@@ -239,7 +239,10 @@ impl Simulation {
     /// its increment, which for a node held still (`Δu = 0`) is `v_{n+1} = (1 − γ/β) v_n + …`,
     /// about `−v_n` for α-Bossak: a particle stuck to the bed would ring with its impact
     /// velocity, and leave with it when released. A node on a rigid face moves with the face.
-    pub(crate) fn settle_contacts(&mut self, h: f64) -> Result<(), String> {
+    /// `start` is the step's start time `t_n` as it was (not `t_{n+1} − h`, which round-off may put
+    /// before a jump of the nozzle to a new layer at `t_n`: the walls would then seem to have
+    /// moved the whole jump in one step).
+    pub(crate) fn settle_contacts(&mut self, start: f64, h: f64) -> Result<(), String> {
         let n = self.model.process.obstacles.len();
         if n == 0 {
             return Ok(());
@@ -250,7 +253,7 @@ impl Simulation {
             .process
             .obstacles
             .iter()
-            .map(|o| Ok((box_before(o, self.time)?.0 - box_at(o, self.time - h)?.0) / h))
+            .map(|o| Ok((box_before(o, self.time)?.0 - box_at(o, start)?.0) / h))
             .collect::<Result<_, String>>()?;
         for (dof, c) in self.contact_dofs() {
             let k = dof % per;

@@ -294,8 +294,9 @@ impl Simulation {
             }
             match outcome {
                 Ok(iterations) => {
+                    let start = self.time;
                     self.commit(h);
-                    self.settle_contacts(h).map_err(|e| setup_failure(self.time, h, "settling contact", e))?;
+                    self.settle_contacts(start, h).map_err(|e| setup_failure(self.time, h, "settling contact", e))?;
                     self.monitor_structure(h)
                         .map_err(|e| setup_failure(self.time, h, "monitoring the structure", e))?;
                     self.counters.steps += 1;
