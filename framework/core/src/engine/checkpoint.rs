@@ -289,7 +289,8 @@ impl Simulation {
             }
         }
         let obstacles = self.model.process.obstacles.len();
-        if state.process.len() != 6
+        // 8 entries since layered prints (cut, cut_mass); 6 in checkpoints written before.
+        if !matches!(state.process.len(), 6 | 8)
             || !state.contacts.len().is_multiple_of(4)
             || state.contacts.chunks_exact(4).any(|c| c[0] >= n || c[1] >= obstacles || c[2] >= dim || c[3] > 1)
             || state.released.iter().any(|&node| node >= n)
