@@ -184,11 +184,6 @@ impl Simulation {
             structure,
         } = state;
         self.plugins.integrator.restore_state(&integrator)?;
-        // The bodies remesh at the same steps when their remeshers are due by step count (the
-        // only history `pfem_2d` keeps is whether it has remeshed), so the run's count is each one's.
-        for body in &mut self.plugins.bodies {
-            body.remesher.resume(counters.remeshes);
-        }
         for (d, nodes) in self.model.dirichlet.iter_mut().zip(dirichlet_nodes) {
             d.nodes = nodes;
         }
@@ -203,6 +198,17 @@ impl Simulation {
         }
         if let Some(activation) = self.activation.as_mut() {
             activation.restore(&mesh)?;
+        }
+        // The bodies remesh at the same steps when their remeshers are due by step count, so the
+        // run's count is each one's; a body without cells (a layer not printed yet) has never
+        // remeshed. (A layer starts before the remesh of its step, so with `every = 1` a body with
+        // cells has remeshed; the only history `pfem_2d` keeps is whether it has.)
+        let mut has_cells = vec![false; self.plugins.bodies.len()];
+        if self.plugins.remeshing() {
+            mesh.cell_block.iter().for_each(|&b| has_cells[self.block_body[b]] = true);
+        }
+        for (body, cells) in self.plugins.bodies.iter_mut().zip(has_cells) {
+            body.remesher.resume(if cells { counters.remeshes } else { 0 });
         }
         self.model.mesh = mesh;
         self.points = points;
