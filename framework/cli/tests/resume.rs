@@ -295,6 +295,22 @@ fn killed_pfem_print_resumes_to_identical_results() {
     std::fs::remove_dir_all(root).unwrap();
 }
 
+/// A layered print (example 04's study base, two short layers of 5 cm: the change at 1 s), killed
+/// after checkpoints on both sides of the change, resumes to identical results: the layer plan,
+/// the bodies (one not printed yet at the first checkpoints) and the cut state come back.
+#[test]
+fn killed_layered_print_resumes_to_identical_results() {
+    let root = temp_dir("layers");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/04_three_layers_2d/study_base.toml");
+    let overrides: Vec<String> =
+        ["nozzle.length=0.05", "nozzle.layers=2", "time.end=1.5", "output.every=10", "output.checkpoint_every=20"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+    kill_and_resume(&scene, &overrides, &root);
+    std::fs::remove_dir_all(root).unwrap();
+}
+
 /// A damaged newest checkpoint is skipped with a warning in favour of the one before, and the
 /// result is still identical; resuming a completed run does nothing and says so; a comment-only
 /// edit and another checkpoint interval resume; a checkpoint of another format version or of
