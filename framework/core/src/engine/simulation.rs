@@ -528,4 +528,20 @@ impl Simulation {
             .as_ref()
             .map_or_else(|| self.constrained_dofs().iter().filter(|c| !**c).count(), |s| s.dofs.n_equations)
     }
+
+    /// The force `R = f_int − f_ext` at the displacement dofs of `node` at the last accepted step
+    /// (before condensation): at a prescribed dof (a support, a contact with an obstacle, the
+    /// inlet row) the force that constraint exerts on the body, N (N/m in 2D); at a free dof the
+    /// Newton residual (≈ 0). Zero before the first step.
+    pub fn support_force(&self, node: usize) -> Vector3<f64> {
+        let per = self.dim() + 1;
+        let mut f = Vector3::zeros();
+        if self.support_forces.len() != self.model.mesh.n_nodes() * per {
+            return f;
+        }
+        if let Some(r) = self.support_forces.get(node * per..node * per + self.dim()) {
+            f.as_mut_slice()[..r.len()].copy_from_slice(r);
+        }
+        f
+    }
 }

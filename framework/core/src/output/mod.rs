@@ -1,4 +1,5 @@
 //! Output: VTK XML (`.vtu` + `.pvd`) series, the per-step history CSV and the JSON run summary.
+//! With `[nozzle.layer_bodies]` also the seed paper's layer post-processing (`layers/`).
 //! Every file but the append-only history is written atomically (temporary file + rename).
 
 mod atomic;
@@ -6,6 +7,7 @@ mod checkpoint;
 mod directory;
 mod fields;
 mod history;
+pub mod layers;
 mod pvd;
 mod run_writer;
 mod scene_identity;

@@ -1,6 +1,7 @@
 //! The observer that writes a run's directory: `result.pvd` + `steps/step_NNNNN.vtu`,
 //! `history.csv`, `summary.json` and, when the time loop asks, `checkpoints/ckpt_NNNNNN.bin`; and
-//! that continues such a directory when a run resumes from a checkpoint.
+//! that continues such a directory when a run resumes from a checkpoint. With
+//! `[nozzle.layer_bodies]` it also writes `layers/` ([`super::layers`]).
 
 use super::checkpoint::{Checkpoint, OutputState, clear_checkpoints, write_checkpoint};
 use super::history::probe_value;
@@ -35,6 +36,8 @@ pub struct RunWriter {
     /// Wall time and linear-solver statistics of the run before it resumed.
     earlier_wall_seconds: f64,
     earlier_solver: LinearSolverStats,
+    /// The layer post-processing of a layered print (`None` without `[nozzle.layer_bodies]`).
+    layers: Option<super::layers::LayerPost>,
 }
 
 impl RunWriter {
@@ -57,6 +60,7 @@ impl RunWriter {
             source: None,
             earlier_wall_seconds: 0.0,
             earlier_solver: LinearSolverStats::default(),
+            layers: None,
         }
     }
 
@@ -192,6 +196,7 @@ impl Observer for RunWriter {
         let path = self.dir.join("history.csv");
         let checkpoints = self.checkpoint_dir();
         self.started = Instant::now();
+        self.layers = super::layers::LayerPost::new(sim)?;
         match self.resume.take() {
             Some((step, output)) => {
                 self.history = Some(
@@ -233,6 +238,7 @@ impl Observer for RunWriter {
         if self.last_written != Some(sim.step) {
             self.write_step(sim)?;
         }
+        self.write_layers(sim)?;
         self.output_seconds += start.elapsed().as_secs_f64();
         self.write_summary(sim, failure.map(ToString::to_string), false)
     }
@@ -242,6 +248,7 @@ impl Observer for RunWriter {
         if self.scene.is_some() {
             self.checkpoint(sim, next_dt)?;
         }
+        self.write_layers(sim)?;
         self.write_summary(sim, None, true)
     }
     /// Writes `checkpoints/ckpt_NNNNNN.bin` (keeping the newest two); its time counts as output.
@@ -272,9 +279,21 @@ impl RunWriter {
         if let Some(h) = self.history.as_mut() {
             h.record(sim, report).map_err(|e| format!("history.csv: {e}"))?;
         }
+        if let Some(layers) = self.layers.as_mut() {
+            layers.record(sim, report.dt).map_err(|e| format!("layers/: {e}"))?;
+        }
         if self.every > 0 && sim.step.is_multiple_of(self.every) {
             self.write_step(sim)?;
         }
         Ok(())
+    }
+}
+
+impl RunWriter {
+    /// Writes `layers/` of a layered print (the instant of the end recorded first).
+    fn write_layers(&mut self, sim: &Simulation) -> Result<(), String> {
+        let Some(layers) = self.layers.as_mut() else { return Ok(()) };
+        layers.finish(sim).map_err(|e| format!("layers/: {e}"))?;
+        layers.write(&self.dir)
     }
 }
