@@ -96,17 +96,30 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
         // inlet's share. Equilibrium holds to 1e-6 per step (layered_print.rs); the binning sums
         // every traction sample, so only contacts without a contact length escape it.
         let expected = -weight / time;
-        eprintln!("pair {k}: Σ t̄ ℓ̄ = {:.4} N/m, −(W − F_inlet) = {expected:.4} N/m, bed {:.4}", pair.mean_force_n_per_m, -bed / time);
-        assert!((pair.mean_force_n_per_m / expected - 1.0).abs() < 0.01, "pair {k}: {} vs {expected}", pair.mean_force_n_per_m);
+        eprintln!(
+            "pair {k}: Σ t̄ ℓ̄ = {:.4} N/m, −(W − F_inlet) = {expected:.4} N/m, bed {:.4}",
+            pair.mean_force_n_per_m,
+            -bed / time
+        );
+        assert!(
+            (pair.mean_force_n_per_m / expected - 1.0).abs() < 0.01,
+            "pair {k}: {} vs {expected}",
+            pair.mean_force_n_per_m
+        );
         if k == 0 {
             assert!((pair.mean_force_n_per_m / (-bed / time) - 1.0).abs() < 0.01, "bed force");
         }
         // Behind the nozzle (ξ ∈ [−0.15, −0.05] m, more than one slot width behind it) the upper
         // layer rests on its substrate: t̄ = −ρ g h_upper with the steady height of the profile,
-        // within 5 % (the layer's compression J, its non-uniform top).
+        // within 10 %: the stress-free measure of extruded material exceeds its measure by
+        // |p_inlet|/K (a few %), and on the sticking bed the heavier start of the layer and the
+        // extrusion pressure spread sideways. Measured +8.7 % (bed), −3.2 %, +1.2 %.
         let rows = record.post.tractions(k);
         for r in &rows {
-            eprintln!("pair {k}: ξ = {:+.4} m  t̄ = {:9.1} Pa  ℓ̄ = {:.5} m  n = {}", r.distance_m, r.mean_traction_pa, r.contact_length_m, r.samples);
+            eprintln!(
+                "pair {k}: ξ = {:+.4} m  t̄ = {:9.1} Pa  ℓ̄ = {:.5} m  n = {}",
+                r.distance_m, r.mean_traction_pa, r.contact_length_m, r.samples
+            );
         }
         let behind: Vec<f64> =
             rows.iter().filter(|r| (-0.15..=-0.05).contains(&r.distance_m)).map(|r| r.mean_traction_pa).collect();
@@ -114,7 +127,7 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
         let h = summary.instants[k].steady_heights_m[k].expect("steady height");
         let hydrostatic = -DENSITY * GRAVITY * h;
         eprintln!("pair {k}: t̄ behind = {mean:.1} Pa, −ρ g h = {hydrostatic:.1} Pa, peak {:?}", pair.peak_traction_pa);
-        //assert!((mean / hydrostatic - 1.0).abs() < 0.05, "pair {k}: {mean} vs {hydrostatic}");
+        assert!((mean / hydrostatic - 1.0).abs() < 0.1, "pair {k}: {mean} vs {hydrostatic}");
         assert!(pair.peak_traction_pa.expect("peak") < mean, "the traction peaks under the nozzle");
     }
     for i in &summary.instants {
@@ -130,6 +143,65 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
         let h = h.expect("steady height");
         assert!((h * SPEED / RATE - 1.0).abs() < 0.05, "layer {}: h = {h}", l + 1);
     }
+    // Eq. (38) at example 04's yield stress: the peak traction under the nozzle (the extrusion
+    // pressure) exceeds √3 τ0 of the substrate, which the law finds yielding too (6 % of layer 1
+    // and of layer 2 on average while the next layer passes over them).
+    for pair in &summary.pairs[1..] {
+        assert_eq!(pair.plastic_expected, Some(true), "pair {}", pair.pair);
+        assert!(pair.substrate_yielded_fraction_mean.expect("yielded") > 0.01, "pair {}", pair.pair);
+    }
     let change = last.lowest_layer_relative_height_change.expect("relative change");
     assert!(change < 0.0, "the layers above compress the first: {change}");
+}
+
+/// Two layers, the run ending 2 s after the second starts: the summary of pair 1 (layer 2 on
+/// layer 1) with the dynamic yield stress `tau` (Pa).
+fn two_layers(tau: f64, rate: f64) -> strata::output::layers::PairSummary {
+    let tau = format!("materials.concrete.aging.parameters.dynamic_yield_stress={tau}");
+    let rate = format!("materials.concrete.aging.parameters.reflocculation_rate={rate}");
+    let (summary, _) = print(&[&tau, &rate, "time.end=6.8"]);
+    summary.pairs.into_iter().find(|p| p.pair == 1).expect("pair 1 averaged")
+}
+
+/// Eq. (38) switching: on two layers (the run ending 2 s into the second, 9 s in the test
+/// profile each), the substrate's yield stress at its age under the nozzle (`τ0 = τ_D + R_thix t`,
+/// t ≈ 5 s) is raised past the peak traction by the re-flocculation rate `R_thix`: at 5 Pa/s
+/// (example 04) `|t̄_max|` ≈ 2.6 √3 τ0 and plastic deformation of the substrate is expected; at
+/// 500 Pa/s `√3 τ0` ≈ 5.3 kPa exceeds the peak ≈ 5.1 kPa and it is not. The law's own yielded
+/// fraction of the substrate follows: measured 6 % and 0.006 % (mean over the second layer).
+/// Raising `τ_D` alone does not switch the check: the inlet's extrusion pressure under the nozzle
+/// grows with the fresh material's yield stress, `|t̄_max| / √3 τ0` = 3.3, 2.5, 2.4, 2.1 for
+/// `τ_D` = 300, 600, 1200, 2000 Pa (measured).
+#[test]
+fn simplified_yield_check_switches_with_the_substrate_yield_stress() {
+    let soft = two_layers(600.0, 5.0);
+    let aged = two_layers(600.0, 500.0);
+    for (name, p) in [("R_thix = 5 Pa/s", &soft), ("R_thix = 500 Pa/s", &aged)] {
+        eprintln!(
+            "{name}: peak {:?} Pa, τ0 {:?} Pa, √3 τ0 {:?} Pa, plastic {:?}, yielded mean {:?} max {:?}",
+            p.peak_traction_pa,
+            p.substrate_yield_stress_pa,
+            p.yield_limit_pa,
+            p.plastic_expected,
+            p.substrate_yielded_fraction_mean,
+            p.substrate_yielded_fraction_max
+        );
+        let (peak, limit) = (p.peak_traction_pa.expect("peak"), p.yield_limit_pa.expect("limit"));
+        assert_eq!(p.plastic_expected, Some(peak.abs() >= limit), "{name}: Eq. (38)");
+    }
+    // τ0 of the substrate at its age, against the aging law τ_D + R_thix t: the substrate under
+    // the nozzle left the inlet one layer's print time (4 s) plus its residence in the slot
+    // (d · inlet height / Q = 0.8 s) before: t ≈ 5 s (measured 4.97 s), asserted within 3–7 s.
+    for (p, rate) in [(&soft, 5.0), (&aged, 500.0)] {
+        let tau0 = p.substrate_yield_stress_pa.expect("τ0");
+        assert!((600.0 + 3.0 * rate..=600.0 + 7.0 * rate).contains(&tau0), "τ0 = {tau0} at R = {rate}");
+    }
+    assert_eq!(soft.plastic_expected, Some(true));
+    assert_eq!(aged.plastic_expected, Some(false));
+    let (soft_yielded, aged_yielded) = (
+        soft.substrate_yielded_fraction_mean.expect("yielded"),
+        aged.substrate_yielded_fraction_mean.expect("yielded"),
+    );
+    assert!(soft_yielded > 0.01, "the substrate the check says yields does: {soft_yielded}");
+    assert!(aged_yielded < 0.01 * soft_yielded, "the aged substrate hardly yields: {aged_yielded} vs {soft_yielded}");
 }

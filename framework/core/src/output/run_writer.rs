@@ -206,8 +206,11 @@ impl Observer for RunWriter {
                 let pvd = self.dir.join("result.pvd");
                 self.pvd = PvdSeries::resume(&pvd, output.pvd).map_err(|e| at(&pvd, e))?;
                 clear_checkpoints(&checkpoints, Some(step)).map_err(|e| at(&checkpoints, e))?;
-                for dir in [&self.dir, &steps] {
-                    remove_temporaries(dir).map_err(|e| at(dir, e))?;
+                let layers = self.dir.join("layers");
+                for dir in [&self.dir, &steps, &layers] {
+                    if dir.is_dir() {
+                        remove_temporaries(dir).map_err(|e| at(dir, e))?;
+                    }
                 }
                 self.output_seconds += self.started.elapsed().as_secs_f64();
                 Ok(())

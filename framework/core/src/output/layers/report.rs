@@ -249,3 +249,78 @@ fn instant(i: &Instant, bin: f64, bed_top: f64) -> InstantSummary {
         yielded_fraction: i.states.iter().map(|s| s.yielded_fraction()).collect(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names in the first column of the docs/output.md table whose header ends in `meaning
+    /// (<which>) |`.
+    fn documented(which: &str) -> Vec<String> {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/output.md");
+        let docs = std::fs::read_to_string(path).expect("docs/output.md");
+        let header = format!("| meaning ({which}) |");
+        docs.lines()
+            .skip_while(|l| !l.ends_with(&header))
+            .skip(2)
+            .take_while(|l| l.starts_with("| `"))
+            .filter_map(|l| l.split('`').nth(1).map(str::to_string))
+            .collect()
+    }
+
+    fn keys(value: &impl Serialize) -> Vec<String> {
+        let json = serde_json::to_value(value).expect("serializes");
+        json.as_object().expect("an object").keys().cloned().collect()
+    }
+
+    fn sorted(mut v: Vec<String>) -> Vec<String> {
+        v.sort_unstable();
+        v
+    }
+
+    /// docs/output.md lists the traction columns in file order and exactly the keys of
+    /// `layers/summary.json`, its instants and its pairs.
+    #[test]
+    fn docs_list_the_columns_and_keys() {
+        assert_eq!(documented("traction").join(","), TRACTION_HEADER);
+        let pair = PairSummary {
+            pair: 0,
+            upper_layer: 1,
+            substrate: String::new(),
+            from_s: 0.0,
+            to_s: 0.0,
+            steps: 0,
+            duration_s: 0.0,
+            peak_traction_pa: None,
+            peak_distance_m: None,
+            mean_force_n_per_m: 0.0,
+            substrate_yield_stress_pa: None,
+            yield_limit_pa: None,
+            plastic_expected: None,
+            substrate_yielded_fraction_mean: None,
+            substrate_yielded_fraction_max: None,
+        };
+        let instant = InstantSummary {
+            layers: 1,
+            time_s: 0.0,
+            steady_heights_m: Vec::new(),
+            windows_m: Vec::new(),
+            lowest_layer_relative_height_change: None,
+            profile_areas_m2: Vec::new(),
+            areas_m2: Vec::new(),
+            yielded_fraction: Vec::new(),
+        };
+        let summary = LayersSummary {
+            bin_width_m: 0.0,
+            slot_width_m: 0.0,
+            bed_top_m: 0.0,
+            first_step: None,
+            steady_window: WINDOW.into(),
+            instants: Vec::new(),
+            pairs: Vec::new(),
+        };
+        assert_eq!(sorted(documented("pair")), sorted(keys(&pair)));
+        assert_eq!(sorted(documented("instant")), sorted(keys(&instant)));
+        assert_eq!(sorted(documented("layers summary")), sorted(keys(&summary)));
+    }
+}

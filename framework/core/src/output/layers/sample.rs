@@ -167,11 +167,7 @@ pub fn layer_states(sim: &Simulation, bodies: &[usize], x_nozzle: f64, width: f6
 
 /// The top of every layer along x: per bin of `width` (bin `i` = `[i·w, (i + 1)·w)`), the largest
 /// y of the layer's nodes in it; `tops[l]` maps bin index → top, m.
-pub fn layer_tops(
-    sim: &Simulation,
-    bodies: &[usize],
-    width: f64,
-) -> Vec<std::collections::BTreeMap<i64, f64>> {
+pub fn layer_tops(sim: &Simulation, bodies: &[usize], width: f64) -> Vec<std::collections::BTreeMap<i64, f64>> {
     let Some((_, node_body)) = sim.bodies_of_cells_and_nodes() else { return vec![Default::default(); bodies.len()] };
     let mesh = &sim.model.mesh;
     let mut used = vec![false; mesh.n_nodes()];
