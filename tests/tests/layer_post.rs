@@ -93,21 +93,15 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
         let (weight, bed, time) = record.balance[k];
         assert!((pair.duration_s - time).abs() < 1e-9, "pair {k}: T = {} vs {time}", pair.duration_s);
         // Quasi-static balance of the upper layer: the interface carries its weight less the
-        // inlet's share. Equilibrium holds to 1e-6 per step (layered_print.rs); the binning sums
-        // every traction sample, so only contacts without a contact length escape it.
+        // shares of the inlet and the walls. Equilibrium holds to 1e-6 per step
+        // (layered_print.rs); the binning sums every traction sample, so only contacts without a
+        // contact length escape it (measured: equal to 1e-12).
         let expected = -weight / time;
-        eprintln!(
-            "pair {k}: Σ t̄ ℓ̄ = {:.4} N/m, −(W − F_inlet) = {expected:.4} N/m, bed {:.4}",
-            pair.mean_force_n_per_m,
-            -bed / time
-        );
-        assert!(
-            (pair.mean_force_n_per_m / expected - 1.0).abs() < 0.01,
-            "pair {k}: {} vs {expected}",
-            pair.mean_force_n_per_m
-        );
+        eprintln!("pair {k}: Σ t̄ ℓ̄ = {:.4} N/m, −(W − F_inlet − F_walls) = {expected:.4} N/m", pair.mean_force_n_per_m);
+        let force = pair.mean_force_n_per_m;
+        assert!((force / expected - 1.0).abs() < 1e-6, "pair {k}: {force} vs {expected}");
         if k == 0 {
-            assert!((pair.mean_force_n_per_m / (-bed / time) - 1.0).abs() < 0.01, "bed force");
+            assert!((force / (-bed / time) - 1.0).abs() < 1e-6, "pair 0: {force} vs the bed's {}", -bed / time);
         }
         // Behind the nozzle (ξ ∈ [−0.15, −0.05] m, more than one slot width behind it) the upper
         // layer rests on its substrate: t̄ = −ρ g h_upper with the steady height of the profile,
@@ -166,12 +160,13 @@ fn two_layers(tau: f64, rate: f64) -> strata::output::layers::PairSummary {
 /// Eq. (38) switching: on two layers (the run ending 2 s into the second, 9 s in the test
 /// profile each), the substrate's yield stress at its age under the nozzle (`τ0 = τ_D + R_thix t`,
 /// t ≈ 5 s) is raised past the peak traction by the re-flocculation rate `R_thix`: at 5 Pa/s
-/// (example 04) `|t̄_max|` ≈ 2.6 √3 τ0 and plastic deformation of the substrate is expected; at
-/// 500 Pa/s `√3 τ0` ≈ 5.3 kPa exceeds the peak ≈ 5.1 kPa and it is not. The law's own yielded
-/// fraction of the substrate follows: measured 6 % and 0.006 % (mean over the second layer).
-/// Raising `τ_D` alone does not switch the check: the inlet's extrusion pressure under the nozzle
-/// grows with the fresh material's yield stress, `|t̄_max| / √3 τ0` = 3.3, 2.5, 2.4, 2.1 for
-/// `τ_D` = 300, 600, 1200, 2000 Pa (measured).
+/// (example 04) `|t̄_max|` = 2.05 kPa ≈ 1.9 √3 τ0 and plastic deformation of the substrate is
+/// expected; at 500 Pa/s `√3 τ0` = 5.34 kPa exceeds the peak, 3.04 kPa, and it is not. The law's
+/// own yielded fraction of the substrate follows: measured 4.4 % and 0.006 % (mean over the
+/// second layer). Raising `τ_D` instead hardly switches the check: the inlet's extrusion pressure
+/// under the nozzle grows with the fresh material's yield stress, `|t̄_max| / √3 τ0` = 2.63, 1.90,
+/// 1.47, 1.20, 1.06, 0.998 for `τ_D` = 300, 600, 1200, 2000, 3500, 5000 Pa (measured), and the
+/// law still yields 0.4 % of the substrate at 5000 Pa.
 #[test]
 fn simplified_yield_check_switches_with_the_substrate_yield_stress() {
     let soft = two_layers(600.0, 5.0);
@@ -204,4 +199,39 @@ fn simplified_yield_check_switches_with_the_substrate_yield_stress() {
     );
     assert!(soft_yielded > 0.01, "the substrate the check says yields does: {soft_yielded}");
     assert!(aged_yielded < 0.01 * soft_yielded, "the aged substrate hardly yields: {aged_yielded} vs {soft_yielded}");
+}
+
+/// `strata run`'s writer writes `layers/` for a layered print (example 04 cut to its first
+/// second: one instant, pair 0 only) and none for a print without layer bodies (example 02).
+#[test]
+fn run_writer_writes_layers_only_for_layered_prints() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for (example, layered) in [("04_three_layers_2d", true), ("02_single_layer_2d", false)] {
+        let path = root.join("examples").join(example).join("scene.toml");
+        let overrides = vec!["time.end=1.0".to_string(), "output.every=0".to_string()];
+        let scene = load_scene(&path, &overrides).expect("loads");
+        let mut registry = strata_builtin::builtin_registry();
+        registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
+        let b = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
+        let dir = std::env::temp_dir().join(format!("strata_layer_writer_{}_{example}", std::process::id()));
+        let mut writer = strata::output::RunWriter::new(&dir, 0, b.probes, b.effects, b.plugin_names);
+        let mut sim = Simulation::new(b.model, b.plugins, b.settings).expect("valid model");
+        run(&mut sim, b.control, &mut writer).expect("runs");
+        let layers = dir.join("layers");
+        assert_eq!(layers.is_dir(), layered, "{example}: layers/");
+        if layered {
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(layers.join("summary.json")).expect("summary"))
+                    .expect("json");
+            assert_eq!(json["instants"][0]["layers"], 1);
+            assert_eq!(json["pairs"][0]["substrate"], "bed");
+            assert!(json["pairs"][0]["peak_traction_pa"].as_f64().expect("a peak") < 0.0);
+            let profile = std::fs::read_to_string(layers.join("profile_1.csv")).expect("profile");
+            assert!(profile.starts_with("x_m,top_layer_1_m,height_layer_1_m\n"), "{profile}");
+            let traction = std::fs::read_to_string(layers.join("traction_0.csv")).expect("traction");
+            assert!(traction.lines().count() > 2, "{traction}");
+            assert!(!layers.join("traction_1.csv").exists());
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -20,7 +20,8 @@
 //!   nozzle's x where it started and, at that instant, where it is or left the layer).
 //! - **summary** (`summary.json`): per instant the steady heights, the lowest layer's relative
 //!   height change `(h_1(n) − h_1(1)) / h_1(1)` and the yielded fraction of every layer; per
-//!   pair the peak averaged traction `t̄_max = min_b t̄_b`, the substrate's yield stress `τ0` at
+//!   pair the peak averaged traction `t̄_max = min_b t̄_b` over the bins whose mean contact
+//!   length is at least half the largest bin's (`ℓ̄_b ≥ max ℓ̄ / 2`), the substrate's yield stress `τ0` at
 //!   its current age under the nozzle (mean of the law's `yield_stress` state field over the
 //!   substrate's stress points within `|x − x_n| ≤ d/2`, averaged over the pair's time), and
 //!   the simplified yield check of Eq. (38): plastic deformation of the substrate is expected

@@ -10,6 +10,12 @@ use std::fmt::Write;
 /// Header of `traction_<pair>.csv`.
 pub const TRACTION_HEADER: &str = "distance_m,mean_traction_pa,contact_length_m,samples";
 
+/// Least mean contact length of a bin that can hold the peak traction, as a fraction of the
+/// largest bin's: `ℓ̄_b ≥ max_b ℓ̄_b / 2`. The bins at the front edge of the contact are touched
+/// by a few nodes at a few steps (example 04: 5 to 12 node samples over 200 steps, `ℓ̄` 2–4 % of
+/// the largest), whose mean is no time average.
+pub const PEAK_COVERAGE: f64 = 0.5;
+
 /// Description of the steady-state window, in `summary.json`.
 pub const WINDOW: &str = "bins whose centre lies in the middle half of the layer's path, [x_s + L/4, x_s + 3L/4]";
 
@@ -138,7 +144,8 @@ pub struct PairSummary {
     pub steps: usize,
     /// Time averaged `T`, s.
     pub duration_s: f64,
-    /// Peak (most compressive) averaged traction `t̄_max = min_b t̄_b`, Pa.
+    /// Peak (most compressive) averaged traction `t̄_max = min_b t̄_b` over the bins with
+    /// `ℓ̄_b ≥ max ℓ̄ / 2` ([`PEAK_COVERAGE`]), Pa.
     pub peak_traction_pa: Option<f64>,
     /// Distance to the nozzle of the peak's bin, m.
     pub peak_distance_m: Option<f64>,
@@ -193,7 +200,11 @@ pub fn summary(post: &LayerPost) -> LayersSummary {
         .filter(|(_, p)| p.steps > 0)
         .map(|(k, p)| {
             let rows = traction_rows(&p.bins, p.time);
-            let peak = rows.iter().min_by(|a, b| a.mean_traction_pa.total_cmp(&b.mean_traction_pa));
+            let covered = rows.iter().map(|r| r.contact_length_m).fold(0.0, f64::max);
+            let peak = rows
+                .iter()
+                .filter(|r| r.contact_length_m >= PEAK_COVERAGE * covered)
+                .min_by(|a, b| a.mean_traction_pa.total_cmp(&b.mean_traction_pa));
             let tau0 = (k > 0 && p.yield_stress_covered > 0.0).then(|| p.yield_stress_time / p.yield_stress_covered);
             let limit = tau0.map(|t| 3f64.sqrt() * t);
             PairSummary {
