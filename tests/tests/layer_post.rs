@@ -3,15 +3,16 @@
 //!
 //! - the time-averaged contact traction of every pair, integrated over the distance bins
 //!   (`Σ_b t̄_b ℓ̄_b`), against the quasi-static balance of the upper layer computed here from
-//!   other accessors: the weight of the upper layer less what the inlet row carries (the walls
-//!   are frictionless: no vertical force), or the bed's total contact force (a traction lost by
-//!   the binning, a wrong sign or a wrong contact length);
+//!   other accessors: the weight of the upper layer less what the inlet row and the nozzle
+//!   walls carry (the walls' lower faces hold material down at the outlet), and for the bed its
+//!   total contact force (a traction lost by the binning, a wrong sign or a wrong contact length);
 //! - the averaged traction behind the nozzle against the hydrostatic `−ρ g h` of the upper
 //!   layer's steady height (the profile), and the steady height against the steady mass flux
 //!   `h v = Q` (the nominal `k_Q h` = 2 cm); the area under every layer's thickness profile
 //!   against the layer's measure;
-//! - the simplified yield check (Eq. 38 of the seed paper) switching with the yield stress on a
-//!   shortened two-layer print, next to the yielded fraction the law computed.
+//! - the simplified yield check (Eq. 38 of the seed paper) switching with the substrate's yield
+//!   stress on a shortened two-layer print, next to the yielded fraction the law computed;
+//! - `RunWriter` writing `layers/` for a layered print and not otherwise.
 
 use std::path::Path;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
