@@ -1,0 +1,238 @@
+//! The seed paper's post-processing of a layered print (framework/core/src/output/layers/),
+//! on example 04 (examples/04_three_layers_2d). What can fail:
+//!
+//! - the time-averaged contact traction of every pair, integrated over the distance bins
+//!   (`Σ_b t̄_b ℓ̄_b`), against the quasi-static balance of the upper layer computed here from
+//!   other accessors: the weight of the upper layer less what the inlet row and the nozzle
+//!   walls carry (the walls' lower faces hold material down at the outlet), and for the bed its
+//!   total contact force (a traction lost by the binning, a wrong sign or a wrong contact length);
+//! - the averaged traction behind the nozzle against the hydrostatic `−ρ g h` of the upper
+//!   layer's steady height (the profile), and the steady height against the steady mass flux
+//!   `h v = Q` (the nominal `k_Q h` = 2 cm); the area under every layer's thickness profile
+//!   against the layer's measure;
+//! - the simplified yield check (Eq. 38 of the seed paper) switching with the substrate's yield
+//!   stress on a shortened two-layer print, next to the yielded fraction the law computed;
+//! - `RunWriter` writing `layers/` for a layered print and not otherwise.
+
+use std::path::Path;
+use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
+use strata::output::layers::{LayerPost, LayersSummary};
+use strata::scene::{build, load_scene, scene_dir};
+
+const DENSITY: f64 = 2070.0;
+const GRAVITY: f64 = 9.81;
+/// Example 04's rate `Q = k_Q v h` and printing speed `v`.
+const RATE: f64 = 1.0 * 0.05 * 0.02;
+const SPEED: f64 = 0.05;
+
+fn simulation(overrides: &[&str]) -> (Simulation, RunControl) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/scene.toml");
+    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    overrides.push("output.every=0".into());
+    let scene = load_scene(&path, &overrides).expect("example 04 loads");
+    let mut registry = strata_builtin::builtin_registry();
+    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
+    let built = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
+    (Simulation::new(built.model, built.plugins, built.settings).expect("valid model"), built.control)
+}
+
+/// The post-processing, and per pair `∫ (W_upper − F_inlet,y − F_walls,y) dt`, `∫ F_bed,y dt`
+/// and `T`.
+struct Record {
+    post: LayerPost,
+    balance: Vec<(f64, f64, f64)>,
+}
+
+impl Observer for Record {
+    fn step_done(&mut self, sim: &Simulation, report: &StepReport) -> Result<(), String> {
+        self.post.record(sim, report.dt)?;
+        let plan = sim.model.process.inlet.as_ref().and_then(|i| i.layers.as_ref()).expect("layer plan");
+        let layer = plan.changes.iter().filter(|&&c| c < sim.time - 1e-9).count();
+        let masses = sim.body_stress_free_measures();
+        let weight = DENSITY * GRAVITY * masses[layer];
+        let forces = sim.obstacle_forces();
+        let (bed, walls) = (forces[0].y, forces[1..].iter().map(|f| f.y).sum::<f64>());
+        if self.balance.len() <= layer {
+            self.balance.resize(layer + 1, (0.0, 0.0, 0.0));
+        }
+        let b = &mut self.balance[layer];
+        b.0 += (weight - sim.inlet_force().y - walls) * report.dt;
+        b.1 += bed * report.dt;
+        b.2 += report.dt;
+        Ok(())
+    }
+}
+
+fn print(overrides: &[&str]) -> (LayersSummary, Record) {
+    let (mut sim, control) = simulation(overrides);
+    let post = LayerPost::new(&sim).expect("nozzle path").expect("a layered print");
+    let mut record = Record { post, balance: Vec::new() };
+    run(&mut sim, control, &mut record).expect("example 04 runs");
+    record.post.finish(&sim).expect("end instant");
+    let dir = std::env::temp_dir().join(format!("strata_layer_post_{}_{}", std::process::id(), overrides.len()));
+    record.post.write(&dir).expect("writes layers/");
+    for name in ["summary.json", "traction_0.csv", "traction_1.csv", "profile_1.csv", "profile_2.csv"] {
+        assert!(dir.join("layers").join(name).is_file(), "layers/{name} written");
+    }
+    let header = std::fs::read_to_string(dir.join("layers/traction_1.csv")).expect("reads");
+    assert!(header.starts_with("distance_m,mean_traction_pa,contact_length_m,samples\n"));
+    std::fs::remove_dir_all(&dir).ok();
+    (record.post.summary(), record)
+}
+
+/// Example 04 to its end (15 s in the test profile): tractions against the balance and the
+/// profile, heights against the rate and the layers' measures. Prints the numbers quoted in
+/// examples/04_three_layers_2d/README.md.
+#[test]
+fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
+    let (summary, record) = print(&[]);
+    eprintln!("{}", serde_json::to_string_pretty(&summary).expect("json"));
+    assert_eq!(summary.instants.iter().map(|i| i.layers).collect::<Vec<_>>(), vec![1, 2, 3]);
+    assert_eq!(summary.pairs.len(), 3);
+    let last = &summary.instants[2];
+    for (k, pair) in summary.pairs.iter().enumerate() {
+        let (weight, bed, time) = record.balance[k];
+        assert!((pair.duration_s - time).abs() < 1e-9, "pair {k}: T = {} vs {time}", pair.duration_s);
+        // Quasi-static balance of the upper layer: the interface carries its weight less the
+        // shares of the inlet and the walls. Equilibrium holds to 1e-6 per step
+        // (layered_print.rs); the binning sums every traction sample, so only contacts without a
+        // contact length escape it (measured: equal to 1e-12).
+        let expected = -weight / time;
+        eprintln!("pair {k}: Σ t̄ ℓ̄ = {:.4} N/m, −(W − F_inlet − F_walls) = {expected:.4} N/m", pair.mean_force_n_per_m);
+        let force = pair.mean_force_n_per_m;
+        assert!((force / expected - 1.0).abs() < 1e-6, "pair {k}: {force} vs {expected}");
+        if k == 0 {
+            assert!((force / (-bed / time) - 1.0).abs() < 1e-6, "pair 0: {force} vs the bed's {}", -bed / time);
+        }
+        // Behind the nozzle (ξ ∈ [−0.15, −0.05] m, more than one slot width behind it) the upper
+        // layer rests on its substrate: t̄ = −ρ g h_upper with the steady height of the profile,
+        // within 10 %: the stress-free measure of extruded material exceeds its measure by
+        // |p_inlet|/K (a few %), and on the sticking bed the heavier start of the layer and the
+        // extrusion pressure spread sideways. Measured +8.7 % (bed), −3.2 %, +1.2 %.
+        let rows = record.post.tractions(k);
+        for r in &rows {
+            eprintln!(
+                "pair {k}: ξ = {:+.4} m  t̄ = {:9.1} Pa  ℓ̄ = {:.5} m  n = {}",
+                r.distance_m, r.mean_traction_pa, r.contact_length_m, r.samples
+            );
+        }
+        let behind: Vec<f64> =
+            rows.iter().filter(|r| (-0.15..=-0.05).contains(&r.distance_m)).map(|r| r.mean_traction_pa).collect();
+        let mean = behind.iter().sum::<f64>() / behind.len() as f64;
+        let h = summary.instants[k].steady_heights_m[k].expect("steady height");
+        let hydrostatic = -DENSITY * GRAVITY * h;
+        eprintln!("pair {k}: t̄ behind = {mean:.1} Pa, −ρ g h = {hydrostatic:.1} Pa, peak {:?}", pair.peak_traction_pa);
+        assert!((mean / hydrostatic - 1.0).abs() < 0.1, "pair {k}: {mean} vs {hydrostatic}");
+        assert!(pair.peak_traction_pa.expect("peak") < mean, "the traction peaks under the nozzle");
+    }
+    for i in &summary.instants {
+        for (l, (&profile, &area)) in i.profile_areas_m2.iter().zip(&i.areas_m2).enumerate() {
+            // The profile's area against the layer's measure: the bins' largest node y is the top
+            // of a cell edge, its bins partial at the ends (one bin × the height: 2.5 %).
+            eprintln!("n = {}: layer {} profile area {profile:.4e} m², Σ V = {area:.4e} m²", i.layers, l + 1);
+            assert!((profile / area - 1.0).abs() < 0.05, "n = {}, layer {}: {profile} vs {area}", i.layers, l + 1);
+        }
+    }
+    // Steady mass flux: h v = Q (k_Q = 1), within 5 % (the compression of the layers).
+    for (l, h) in last.steady_heights_m.iter().enumerate() {
+        let h = h.expect("steady height");
+        assert!((h * SPEED / RATE - 1.0).abs() < 0.05, "layer {}: h = {h}", l + 1);
+    }
+    // Eq. (38) at example 04's yield stress: the peak traction under the nozzle (the extrusion
+    // pressure) exceeds √3 τ0 of the substrate, which the law finds yielding too (6 % of layer 1
+    // and of layer 2 on average while the next layer passes over them).
+    for pair in &summary.pairs[1..] {
+        assert_eq!(pair.plastic_expected, Some(true), "pair {}", pair.pair);
+        assert!(pair.substrate_yielded_fraction_mean.expect("yielded") > 0.01, "pair {}", pair.pair);
+    }
+    let change = last.lowest_layer_relative_height_change.expect("relative change");
+    assert!(change < 0.0, "the layers above compress the first: {change}");
+}
+
+/// Two layers, the run ending 2 s after the second starts: the summary of pair 1 (layer 2 on
+/// layer 1) with the dynamic yield stress `tau` (Pa).
+fn two_layers(tau: f64, rate: f64) -> strata::output::layers::PairSummary {
+    let tau = format!("materials.concrete.aging.parameters.dynamic_yield_stress={tau}");
+    let rate = format!("materials.concrete.aging.parameters.reflocculation_rate={rate}");
+    let (summary, _) = print(&[&tau, &rate, "time.end=6.8"]);
+    summary.pairs.into_iter().find(|p| p.pair == 1).expect("pair 1 averaged")
+}
+
+/// Eq. (38) switching: on two layers (the run ending 2 s into the second, 9 s in the test
+/// profile each), the substrate's yield stress at its age under the nozzle (`τ0 = τ_D + R_thix t`,
+/// t ≈ 5 s) is raised past the peak traction by the re-flocculation rate `R_thix`: at 5 Pa/s
+/// (example 04) `|t̄_max|` = 2.05 kPa ≈ 1.9 √3 τ0 and plastic deformation of the substrate is
+/// expected; at 500 Pa/s `√3 τ0` = 5.34 kPa exceeds the peak, 3.04 kPa, and it is not. The law's
+/// own yielded fraction of the substrate follows: measured 4.4 % and 0.006 % (mean over the
+/// second layer). Raising `τ_D` instead hardly switches the check: the inlet's extrusion pressure
+/// under the nozzle grows with the fresh material's yield stress, `|t̄_max| / √3 τ0` = 2.63, 1.90,
+/// 1.47, 1.20, 1.06, 0.998 for `τ_D` = 300, 600, 1200, 2000, 3500, 5000 Pa (measured), and the
+/// law still yields 0.4 % of the substrate at 5000 Pa.
+#[test]
+fn simplified_yield_check_switches_with_the_substrate_yield_stress() {
+    let soft = two_layers(600.0, 5.0);
+    let aged = two_layers(600.0, 500.0);
+    for (name, p) in [("R_thix = 5 Pa/s", &soft), ("R_thix = 500 Pa/s", &aged)] {
+        eprintln!(
+            "{name}: peak {:?} Pa, τ0 {:?} Pa, √3 τ0 {:?} Pa, plastic {:?}, yielded mean {:?} max {:?}",
+            p.peak_traction_pa,
+            p.substrate_yield_stress_pa,
+            p.yield_limit_pa,
+            p.plastic_expected,
+            p.substrate_yielded_fraction_mean,
+            p.substrate_yielded_fraction_max
+        );
+        let (peak, limit) = (p.peak_traction_pa.expect("peak"), p.yield_limit_pa.expect("limit"));
+        assert_eq!(p.plastic_expected, Some(peak.abs() >= limit), "{name}: Eq. (38)");
+    }
+    // τ0 of the substrate at its age, against the aging law τ_D + R_thix t: the substrate under
+    // the nozzle left the inlet one layer's print time (4 s) plus its residence in the slot
+    // (d · inlet height / Q = 0.8 s) before: t ≈ 5 s (measured 4.97 s), asserted within 3–7 s.
+    for (p, rate) in [(&soft, 5.0), (&aged, 500.0)] {
+        let tau0 = p.substrate_yield_stress_pa.expect("τ0");
+        assert!((600.0 + 3.0 * rate..=600.0 + 7.0 * rate).contains(&tau0), "τ0 = {tau0} at R = {rate}");
+    }
+    assert_eq!(soft.plastic_expected, Some(true));
+    assert_eq!(aged.plastic_expected, Some(false));
+    let (soft_yielded, aged_yielded) = (
+        soft.substrate_yielded_fraction_mean.expect("yielded"),
+        aged.substrate_yielded_fraction_mean.expect("yielded"),
+    );
+    assert!(soft_yielded > 0.01, "the substrate the check says yields does: {soft_yielded}");
+    assert!(aged_yielded < 0.01 * soft_yielded, "the aged substrate hardly yields: {aged_yielded} vs {soft_yielded}");
+}
+
+/// `strata run`'s writer writes `layers/` for a layered print (example 04 cut to its first
+/// second: one instant, pair 0 only) and none for a print without layer bodies (example 02).
+#[test]
+fn run_writer_writes_layers_only_for_layered_prints() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for (example, layered) in [("04_three_layers_2d", true), ("02_single_layer_2d", false)] {
+        let path = root.join("examples").join(example).join("scene.toml");
+        let overrides = vec!["time.end=1.0".to_string(), "output.every=0".to_string()];
+        let scene = load_scene(&path, &overrides).expect("loads");
+        let mut registry = strata_builtin::builtin_registry();
+        registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
+        let b = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
+        let dir = std::env::temp_dir().join(format!("strata_layer_writer_{}_{example}", std::process::id()));
+        let mut writer = strata::output::RunWriter::new(&dir, 0, b.probes, b.effects, b.plugin_names);
+        let mut sim = Simulation::new(b.model, b.plugins, b.settings).expect("valid model");
+        run(&mut sim, b.control, &mut writer).expect("runs");
+        let layers = dir.join("layers");
+        assert_eq!(layers.is_dir(), layered, "{example}: layers/");
+        if layered {
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(layers.join("summary.json")).expect("summary"))
+                    .expect("json");
+            assert_eq!(json["instants"][0]["layers"], 1);
+            assert_eq!(json["pairs"][0]["substrate"], "bed");
+            assert!(json["pairs"][0]["peak_traction_pa"].as_f64().expect("a peak") < 0.0);
+            let profile = std::fs::read_to_string(layers.join("profile_1.csv")).expect("profile");
+            assert!(profile.starts_with("x_m,top_layer_1_m,height_layer_1_m\n"), "{profile}");
+            let traction = std::fs::read_to_string(layers.join("traction_0.csv")).expect("traction");
+            assert!(traction.lines().count() > 2, "{traction}");
+            assert!(!layers.join("traction_1.csv").exists());
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
