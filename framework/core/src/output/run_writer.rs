@@ -125,6 +125,7 @@ impl RunWriter {
         let mut summary =
             summarize(sim, self.wall_seconds(), self.output_seconds, self.effects, &self.plugins, failure);
         summary.linear_solver = self.solver_stats(sim);
+        summary.layers = self.layers.as_ref().map(super::layers::LayerPost::summary);
         if let Some((scene, overrides)) = &self.source {
             summary.scene = Some(scene.clone());
             summary.overrides = overrides.clone();

@@ -32,6 +32,8 @@ pub struct RunSummary {
     pub measure: MeasureSummary,
     /// Force and contact nodes of every rigid obstacle at the last accepted step.
     pub obstacles: Vec<ObstacleSummary>,
+    /// The layer post-processing of a layered print (`layers/summary.json`), `None` otherwise.
+    pub layers: Option<super::layers::LayersSummary>,
     /// Simulated time reached, s.
     pub time_reached: f64,
     /// The value of every probe at the last accepted step (the last row of `history.csv`), in
@@ -179,6 +181,7 @@ pub fn summarize(
         probes: BTreeMap::new(),
         measure,
         obstacles,
+        layers: None,
         status: if failure.is_some() { "failed" } else { "completed" }.into(),
         failure,
         structure_failure: sim.failure.clone(),

@@ -6,6 +6,9 @@ use crate::engine::{LayerPlan, PfemBody};
 use crate::model::Model;
 use crate::plugin::{PluginKind, Registry, Tying};
 
+/// The bodies of a layered print and the ties of every layer to the one below.
+type LayerBodies = (Vec<PfemBody>, Vec<Box<dyn Tying>>);
+
 /// Name of the body and block of layer `k` (1-based).
 pub fn layer_name(k: usize) -> String {
     format!("layer_{k}")
@@ -21,7 +24,7 @@ pub(crate) fn layer_bodies(
     remeshing: Option<&RemeshingSpec>,
     model: &mut Model,
     registry: &Registry,
-) -> Result<(Vec<PfemBody>, Vec<Box<dyn Tying>>), String> {
+) -> Result<LayerBodies, String> {
     let key = "nozzle.layer_bodies";
     let remeshing = remeshing.ok_or(format!("`{key}` prints every layer as a PFEM body: it needs `[remeshing]`"))?;
     if !remeshing.bodies.is_empty() {
