@@ -19,7 +19,7 @@ let families = #{
 // The scene keys of one print: the slot mesh is the material between the outlet (at the standoff
 // h) and the inlet row 2 cm above it, 5 mm cells; Δt ∝ 1/v as in the paper (0.02 s at 5 cm/s);
 // three layers of 0.2 m with the gap before the second and the third.
-fn print(d, h, kq, v, gap) {
+fn layers3(d, h, kq, v, gap) {
     #{
         "mesh.origin": [-d / 2.0, h],
         "mesh.size": [d, 0.02],
@@ -37,13 +37,13 @@ fn print(d, h, kq, v, gap) {
 }
 
 let r = reference;
-let runs = [#{ label: "reference", set: print(r.d, r.h, r.kq, r.v, r.gap) }];
-for d in families.d { runs.push(#{ label: `d${d}`, set: print(d, r.h, r.kq, r.v, r.gap) }); }
-for h in families.h { runs.push(#{ label: `h${h}`, set: print(r.d, h, r.kq, r.v, r.gap) }); }
-for k in families.kq { runs.push(#{ label: `kq${k}`, set: print(r.d, r.h, k, r.v, r.gap) }); }
-for v in families.v { runs.push(#{ label: `v${v}`, set: print(r.d, r.h, r.kq, v, r.gap) }); }
-for d in families.dh { runs.push(#{ label: `dh${d}`, set: print(d, d / 2.0, r.kq, r.v, r.gap) }); }
-for g in families.gap { runs.push(#{ label: `gap${g}`, set: print(r.d, r.h, r.kq, r.v, g) }); }
+let runs = [#{ label: "reference", set: layers3(r.d, r.h, r.kq, r.v, r.gap) }];
+for d in families.d { runs.push(#{ label: `d${d}`, set: layers3(d, r.h, r.kq, r.v, r.gap) }); }
+for h in families.h { runs.push(#{ label: `h${h}`, set: layers3(r.d, h, r.kq, r.v, r.gap) }); }
+for k in families.kq { runs.push(#{ label: `kq${k}`, set: layers3(r.d, r.h, k, r.v, r.gap) }); }
+for v in families.v { runs.push(#{ label: `v${v}`, set: layers3(r.d, r.h, r.kq, v, r.gap) }); }
+for d in families.dh { runs.push(#{ label: `dh${d}`, set: layers3(d, d / 2.0, r.kq, r.v, r.gap) }); }
+for g in families.gap { runs.push(#{ label: `gap${g}`, set: layers3(r.d, r.h, r.kq, r.v, g) }); }
 
 // Result columns (summary.json; its `layers` part is layers/summary.json, docs/output.md): the
 // lowest layer's relative height change after 2 and 3 layers, the peak time-averaged traction

@@ -104,9 +104,8 @@ fn three_layers_balance_their_weight_and_mass_and_settle_the_first_layer() {
     let (after_cut, end) = (at(rows, CHANGES[0] + 0.03).2[0], at(rows, END).2[0]);
     assert!((end / after_cut - 1.0).abs() < 1e-3, "layer 1: {after_cut} after its cut, {end} at the end");
     // The first layer at mid-length (x = 0.1 m) once one, two and three layers are printed: the
-    // layers above compress it. Measured: 20.07, 20.00 and 19.94 mm, an elastic 0.3 % per layer
-    // (the substrate does not yield at example 02's yield stress of 600 Pa; the seed paper's
-    // §4.2 finds a larger, viscoplastic change with the second layer, for its own material).
+    // layers above compress it. Measured: 20.07, 20.00 and 19.94 mm (the substrate yields in part
+    // under the nozzle: tests/tests/layer_post.rs).
     let [h1, h2, h3] = [CHANGES[0] - 1e-6, CHANGES[1] - 1e-6, END].map(|t| at(rows, t).3);
     eprintln!("layer 1 at x = 0.1 m: {h1:.5} m, {h2:.5} m, {h3:.5} m after 1, 2, 3 layers");
     assert!(h2 < h1 && h3 < h2, "heights {h1} {h2} {h3}");
