@@ -236,3 +236,63 @@ fn run_writer_writes_layers_only_for_layered_prints() {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+/// The second layer of `study_base.toml` (two layers of 0.1 m) printed with no time gap and
+/// after a gap of `gap` s: the summary of the layer post-processing.
+fn two_layers_after_gap(gap: f64) -> LayersSummary {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/study_base.toml");
+    let end = 2.0 * 0.1 / SPEED + gap;
+    let overrides: Vec<String> = [
+        "nozzle.layers=2".to_string(),
+        "nozzle.length=0.1".to_string(),
+        format!("nozzle.time_gap={gap}"),
+        format!("time.end={end}"),
+        "output.every=0".to_string(),
+    ]
+    .to_vec();
+    let scene = load_scene(&path, &overrides).expect("loads");
+    let registry = strata_builtin::builtin_registry();
+    let built = build(&scene, "study_base.toml", &scene_dir(&path), &registry).expect("builds");
+    let mut sim = Simulation::new(built.model, built.plugins, built.settings).expect("valid model");
+    let mut record = Record { post: LayerPost::new(&sim).expect("post").expect("layered"), balance: Vec::new() };
+    run(&mut sim, built.control, &mut record).expect("the print runs to its end");
+    record.post.finish(&sim).expect("finish");
+    record.post.summary()
+}
+
+/// The seed paper's time-gap family (§4.4, Fig. 15): the substrate ages during a gap, so the
+/// second layer deforms it less, and the simplified yield check says when it stops yielding. With
+/// example 02's bilinear thixotropy (600 Pa + 5 Pa/s for 120 s, then 0.5 Pa/s: PLACEHOLDER rates of
+/// shared/reference/parameters.md) the substrate under the nozzle is ~4 s old without a gap
+/// (τ0 ≈ 620 Pa) and ~184 s old after a 3-minute gap (τ0 ≈ 1230 Pa). Ignored (9000 steps of the
+/// gap; about 2 min in the test profile):
+/// `cargo test --release -p strata-tests --test layer_post time_gap -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn a_time_gap_lets_the_substrate_age_and_deform_less() {
+    let fresh = two_layers_after_gap(0.0);
+    let aged = two_layers_after_gap(180.0);
+    let change = |s: &LayersSummary| {
+        s.instants.iter().find(|i| i.layers == 2).and_then(|i| i.lowest_layer_relative_height_change).expect("ε_2")
+    };
+    let pair = |s: &LayersSummary| s.pairs.iter().find(|p| p.upper_layer == 2).cloned().expect("pair 1");
+    for (name, s) in [("no gap", &fresh), ("180 s gap", &aged)] {
+        let p = pair(s);
+        eprintln!(
+            "{name}: ε_2 = {:.4e}, peak {:?} Pa, τ0 {:?} Pa, √3 τ0 {:?} Pa, plastic {:?}, yielded {:?}",
+            change(s),
+            p.peak_traction_pa,
+            p.substrate_yield_stress_pa,
+            p.yield_limit_pa,
+            p.plastic_expected,
+            p.substrate_yielded_fraction_mean
+        );
+    }
+    assert!(change(&aged).abs() < change(&fresh).abs(), "the aged substrate deforms less");
+    let (p0, p1) = (pair(&fresh), pair(&aged));
+    assert!(p1.substrate_yield_stress_pa > p0.substrate_yield_stress_pa, "τ0 grows with the gap");
+    assert!(
+        p1.substrate_yielded_fraction_mean < p0.substrate_yielded_fraction_mean,
+        "less of the aged substrate yields"
+    );
+}
