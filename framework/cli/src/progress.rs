@@ -51,9 +51,21 @@ impl Progress {
             report.residual(),
             if report.cuts > 0 { format!(" ({} cuts)", report.cuts) } else { String::new() }
         );
-        // Every cut is logged with its reason, whatever the throttling of the step lines.
-        for (dt, reason) in &report.cut_reasons {
-            let line = format!("step {}: cut at dt = {dt:.3e} s: {reason}", report.step);
+        // Every layer start and every cut is logged, whatever the throttling of the step lines.
+        let starts = report.layers_started.iter().map(|l| {
+            format!(
+                "step {}: layer {} started ({:.3e} m² cut from the layer below, {:.3e} m² in the slot)",
+                report.step,
+                l.layer + 1,
+                l.cut,
+                l.created
+            )
+        });
+        let cuts = report
+            .cut_reasons
+            .iter()
+            .map(|(dt, reason)| format!("step {}: cut at dt = {dt:.3e} s: {reason}", report.step));
+        for line in starts.chain(cuts) {
             match &self.bar {
                 Some(bar) => bar.println(line),
                 None => eprintln!("{line}"),

@@ -33,7 +33,7 @@ pub struct LayerPlan {
 }
 
 /// What starting a layer did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LayerStart {
     /// The layer started (0-based).
     pub layer: usize,

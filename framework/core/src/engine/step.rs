@@ -36,6 +36,8 @@ pub struct StepReport {
     pub iterations: Vec<IterationNorms>,
     /// Remesh report, if the step remeshed.
     pub remesh: Option<RemeshReport>,
+    /// The layers this step started (layered prints, engine/layers.rs).
+    pub layers_started: Vec<super::layers::LayerStart>,
 }
 
 impl StepReport {
@@ -311,6 +313,7 @@ impl Simulation {
                         cut_reasons: attempts,
                         iterations,
                         remesh,
+                        layers_started: started,
                     });
                 }
                 Err(failure) => {
