@@ -32,7 +32,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--view", default="xz", choices=["xz", "yz", "xy"], help="3D only: projection plane (default xz)")
     r.add_argument("--edges", action="store_true", help="draw the cell edges")
 
-    t = sub.add_parser("traction", help="contact traction against the distance to the nozzle")
+    t = sub.add_parser("traction", help="contact traction of every layer on its substrate against the distance to the nozzle (layers/)")
     t.add_argument("run_dir", type=Path)
     t.add_argument("--out", type=Path, required=True)
 
