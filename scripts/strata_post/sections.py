@@ -1,7 +1,9 @@
 """`sections`: the printed cross-sections after 1, 2, 3, ... layers drawn over each other, from
 `RUN_DIR/sections/after_layer_N.csv`.
 
-No strata run writes these files yet (issues #17 [layers] and #19 [print3d] will). Each is read
+No strata run writes these files yet: they are the 3D cross-sections of issue #19 [print3d] (a
+2D layered print writes the longitudinal tops of its layers, `layers/profile_<n>.csv`, instead:
+docs/output.md). Each is read
 in the section-file format that `mesh.sweep.section` reads (examples/sections/oval.csv: `#`
 comment lines, then one `w,z` point per line, m, the outline of the cross-section). Until a run
 writes them, the command stops with an error naming the folder.
