@@ -59,19 +59,23 @@ def test_study_errors(tmp_path):
 
 
 def test_traction_needs_its_file(tmp_path, capsys):
-    with pytest.raises(RunDirError, match="traction.csv: not found; the traction figure needs traction.csv"):
+    with pytest.raises(RunDirError, match="layers: no traction_<pair>.csv; the traction figure needs a layered print"):
         plot_traction(tmp_path, tmp_path / "t.png")
     assert main(["traction", str(tmp_path), "--out", str(tmp_path / "t.png")]) == 2
-    assert "no strata run writes yet" in capsys.readouterr().err
+    assert "needs a layered print" in capsys.readouterr().err
 
 
 def test_traction_chart(tmp_path):
-    rows = "\n".join(f"{0.01 * i},{100.0 * i},{50.0 - i}" for i in range(20))
-    (tmp_path / "traction.csv").write_text("distance,layer_1,bed\n" + rows + "\n")
-    assert plot_traction(tmp_path, tmp_path / "t.png") == ["layer_1", "bed"]
+    folder = tmp_path / "layers"
+    folder.mkdir()
+    header = "distance_m,mean_traction_pa,contact_length_m,samples\n"
+    for pair in (0, 1):
+        rows = "\n".join(f"{0.01 * i - 0.1},{-100.0 * i - 400.0 * pair},0.005,{i + 1}" for i in range(20))
+        (folder / f"traction_{pair}.csv").write_text(header + rows + "\n")
+    assert plot_traction(tmp_path, tmp_path / "t.png") == ["layer 1 on the bed", "layer 2 on layer 1"]
     _png_ok(tmp_path / "t.png")
-    (tmp_path / "traction.csv").write_text("distance,layer_1\n0.0,1.0\n0.1,abc\n")
-    with pytest.raises(ValueError, match=r"traction.csv:3: column `layer_1` = 'abc', expected a number"):
+    (folder / "traction_1.csv").write_text(header + "0.0,1.0,0.005,1\n0.1,abc,0.005,1\n")
+    with pytest.raises(ValueError, match=r"traction_1.csv:3: expected numbers in `distance_m` and `mean_traction_pa`"):
         plot_traction(tmp_path, tmp_path / "t.png")
 
 
