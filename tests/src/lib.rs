@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use strata::engine::{NewtonSettings, Plugins, Simulation};
+use strata::engine::{NewtonSettings, Plugins, RunControl, Simulation};
 use strata::model::Model;
 use strata::plugin::{MaterialModel, NamedLaw};
 use strata_builtin::alpha_bossak::AlphaBossak;
@@ -257,6 +257,23 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
     if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// The simulation of the scene file `path` (relative to this crate's folder, e.g.
+/// `../examples/04_three_layers_2d/scene.toml` or `data/tied_layers/scene.toml`) with `--set`
+/// style `overrides` and `output.every = 0`, built as `strata run` builds it (built-in registry,
+/// rhai process scripts), and its time control.
+pub fn scene_simulation(path: &str, overrides: &[&str]) -> (Simulation, RunControl) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    overrides.push("output.every=0".into());
+    let scene = strata::scene::load_scene(&path, &overrides).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut registry = strata_builtin::builtin_registry();
+    registry.set_process_scripts(Arc::new(strata_script::RhaiProcessScripts));
+    let file = path.file_name().and_then(|f| f.to_str()).unwrap_or("scene.toml");
+    let built = strata::scene::build(&scene, file, &strata::scene::scene_dir(&path), &registry)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    (Simulation::new(built.model, built.plugins, built.settings).expect("valid model"), built.control)
 }
 
 #[cfg(test)]

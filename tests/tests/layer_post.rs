@@ -15,26 +15,16 @@
 //! - `RunWriter` writing `layers/` for a layered print and not otherwise.
 
 use std::path::Path;
-use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
+use strata::engine::{Observer, Simulation, StepReport, run};
 use strata::output::layers::{LayerPost, LayersSummary};
 use strata::scene::{build, load_scene, scene_dir};
+use strata_tests::scene_simulation;
 
 const DENSITY: f64 = 2070.0;
 const GRAVITY: f64 = 9.81;
 /// Example 04's rate `Q = k_Q v h` and printing speed `v`.
 const RATE: f64 = 1.0 * 0.05 * 0.02;
 const SPEED: f64 = 0.05;
-
-fn simulation(overrides: &[&str]) -> (Simulation, RunControl) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/scene.toml");
-    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    overrides.push("output.every=0".into());
-    let scene = load_scene(&path, &overrides).expect("example 04 loads");
-    let mut registry = strata_builtin::builtin_registry();
-    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
-    let built = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
-    (Simulation::new(built.model, built.plugins, built.settings).expect("valid model"), built.control)
-}
 
 /// The post-processing, and per pair `∫ (W_upper − F_inlet,y − F_walls,y) dt`, `∫ F_bed,y dt`
 /// and `T`.
@@ -64,12 +54,20 @@ impl Observer for Record {
 }
 
 fn print(overrides: &[&str]) -> (LayersSummary, Record) {
-    let (mut sim, control) = simulation(overrides);
+    print_scene("../examples/04_three_layers_2d/scene.toml", overrides)
+}
+
+/// [`print`] of the scene `path` (relative to the crate).
+fn print_scene(path: &str, overrides: &[&str]) -> (LayersSummary, Record) {
+    let (mut sim, control) = scene_simulation(path, overrides);
     let post = LayerPost::new(&sim).expect("nozzle path").expect("a layered print");
     let mut record = Record { post, balance: Vec::new() };
     run(&mut sim, control, &mut record).expect("example 04 runs");
     record.post.finish(&sim).expect("end instant");
-    let dir = std::env::temp_dir().join(format!("strata_layer_post_{}_{}", std::process::id(), overrides.len()));
+    // One folder per call: tests run in parallel threads of one process.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("strata_layer_post_{}_{call}", std::process::id()));
     record.post.write(&dir).expect("writes layers/");
     for name in ["summary.json", "traction_0.csv", "traction_1.csv", "profile_1.csv", "profile_2.csv"] {
         assert!(dir.join("layers").join(name).is_file(), "layers/{name} written");
@@ -150,11 +148,10 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
 }
 
 /// Two layers, the run ending 2 s after the second starts: the summary of pair 1 (layer 2 on
-/// layer 1) with the dynamic yield stress `tau` (Pa).
-fn two_layers(tau: f64, rate: f64) -> strata::output::layers::PairSummary {
-    let tau = format!("materials.concrete.aging.parameters.dynamic_yield_stress={tau}");
+/// layer 1) at the re-flocculation rate `rate` (Pa/s) of the aging law.
+fn two_layers(rate: f64) -> strata::output::layers::PairSummary {
     let rate = format!("materials.concrete.aging.parameters.reflocculation_rate={rate}");
-    let (summary, _) = print(&[&tau, &rate, "time.end=6.8"]);
+    let (summary, _) = print(&[&rate, "time.end=6.8"]);
     summary.pairs.into_iter().find(|p| p.pair == 1).expect("pair 1 averaged")
 }
 
@@ -170,8 +167,8 @@ fn two_layers(tau: f64, rate: f64) -> strata::output::layers::PairSummary {
 /// law still yields 0.4 % of the substrate at 5000 Pa.
 #[test]
 fn simplified_yield_check_switches_with_the_substrate_yield_stress() {
-    let soft = two_layers(600.0, 5.0);
-    let aged = two_layers(600.0, 500.0);
+    let soft = two_layers(5.0);
+    let aged = two_layers(500.0);
     for (name, p) in [("R_thix = 5 Pa/s", &soft), ("R_thix = 500 Pa/s", &aged)] {
         eprintln!(
             "{name}: peak {:?} Pa, τ0 {:?} Pa, √3 τ0 {:?} Pa, plastic {:?}, yielded mean {:?} max {:?}",
@@ -209,8 +206,7 @@ fn run_writer_writes_layers_only_for_layered_prints() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for (example, layered) in [("04_three_layers_2d", true), ("02_single_layer_2d", false)] {
         let path = root.join("examples").join(example).join("scene.toml");
-        let overrides = vec!["time.end=1.0".to_string(), "output.every=0".to_string()];
-        let scene = load_scene(&path, &overrides).expect("loads");
+        let scene = load_scene(&path, &["time.end=1.0".to_string(), "output.every=0".to_string()]).expect("loads");
         let mut registry = strata_builtin::builtin_registry();
         registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
         let b = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
@@ -240,24 +236,10 @@ fn run_writer_writes_layers_only_for_layered_prints() {
 /// The second layer of `study_base.toml` (two layers of 0.1 m) printed with no time gap and
 /// after a gap of `gap` s: the summary of the layer post-processing.
 fn two_layers_after_gap(gap: f64) -> LayersSummary {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/study_base.toml");
-    let end = 2.0 * 0.1 / SPEED + gap;
-    let overrides: Vec<String> = [
-        "nozzle.layers=2".to_string(),
-        "nozzle.length=0.1".to_string(),
-        format!("nozzle.time_gap={gap}"),
-        format!("time.end={end}"),
-        "output.every=0".to_string(),
-    ]
-    .to_vec();
-    let scene = load_scene(&path, &overrides).expect("loads");
-    let registry = strata_builtin::builtin_registry();
-    let built = build(&scene, "study_base.toml", &scene_dir(&path), &registry).expect("builds");
-    let mut sim = Simulation::new(built.model, built.plugins, built.settings).expect("valid model");
-    let mut record = Record { post: LayerPost::new(&sim).expect("post").expect("layered"), balance: Vec::new() };
-    run(&mut sim, built.control, &mut record).expect("the print runs to its end");
-    record.post.finish(&sim).expect("finish");
-    record.post.summary()
+    let end = format!("time.end={}", 2.0 * 0.1 / SPEED + gap);
+    let gap = format!("nozzle.time_gap={gap}");
+    let overrides = ["nozzle.layers=2", "nozzle.length=0.1", &gap, &end];
+    print_scene("../examples/04_three_layers_2d/study_base.toml", &overrides).0
 }
 
 /// The seed paper's time-gap family (§4.4, Fig. 15): the substrate ages during a gap, so the

@@ -7,22 +7,14 @@
 //! below), and the sign of the substrate's deformation.
 
 use nalgebra::Vector3;
-use std::path::Path;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
-use strata::scene::{build, load_scene, scene_dir};
+use strata_tests::scene_simulation;
 
 const DENSITY: f64 = 2070.0;
 const GRAVITY: f64 = 9.81;
 
 fn simulation(overrides: &[&str]) -> (Simulation, RunControl) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/scene.toml");
-    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    overrides.push("output.every=0".into());
-    let scene = load_scene(&path, &overrides).expect("example 04 loads");
-    let mut registry = strata_builtin::builtin_registry();
-    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
-    let built = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
-    (Simulation::new(built.model, built.plugins, built.settings).expect("valid model"), built.control)
+    scene_simulation("../examples/04_three_layers_2d/scene.toml", overrides)
 }
 
 /// Example 04's slot (d × inlet height), its row spacing, the rate `Q = k_Q v h` and its ramp.
@@ -83,8 +75,11 @@ fn three_layers_balance_their_weight_and_mass_and_settle_the_first_layer() {
     let record = print(&[]);
     let rows = &record.rows;
     // Equilibrium (quasi-static) at every step: the bed, the nozzle walls and the inlet row carry
-    // the weight of all layers, through the ties. Newton's tolerance (relative 1e-8 of residuals
-    // of the order of the weight); measured 1e-15.
+    // the weight of all layers, through the ties. A converged step satisfies this whenever every
+    // body's gravity, every support and every tie row (rows of T summing to 1) enter the sums, so
+    // it checks that bookkeeping (a body left out of the gravity or the supports, a tie that loses
+    // force), not the physics. Newton's tolerance (relative 1e-8 of residuals of the order of the
+    // weight); measured 1e-15.
     for (t, ratio, masses, _) in rows {
         assert!((ratio - 1.0).abs() < 1e-6, "t = {t}: (obstacles + inlet)_y / W = {ratio}, masses {masses:?}");
     }
@@ -118,12 +113,8 @@ fn three_layers_balance_their_weight_and_mass_and_settle_the_first_layer() {
 /// the new layer's cells at every step size (3 cuts, then a numerical failure at 4.0225 s).
 #[test]
 fn a_layer_change_on_a_step_boundary_starts_the_next_layer_cleanly() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/04_three_layers_2d/study_base.toml");
-    let scene = load_scene(&path, &["time.end=4.5".into(), "output.every=0".into()]).expect("loads");
-    let registry = strata_builtin::builtin_registry();
-    let built = build(&scene, "study_base.toml", &scene_dir(&path), &registry).expect("builds");
-    let mut sim = Simulation::new(built.model, built.plugins, built.settings).expect("valid model");
-    run(&mut sim, built.control, &mut ()).expect("the print runs into its second layer");
+    let (mut sim, control) = scene_simulation("../examples/04_three_layers_2d/study_base.toml", &["time.end=4.5"]);
+    run(&mut sim, control, &mut ()).expect("the print runs into its second layer");
     assert_eq!(sim.counters.cuts, 0, "no step needed a cut");
     assert_eq!(sim.counters.layers_started, 1);
 }

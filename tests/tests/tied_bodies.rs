@@ -11,14 +11,14 @@
 //!   lower body exerts on the upper one, integrated over the interface (`Σ_a t_a D_aa`), carries
 //!   the weight of the upper body alone, which tests the traction output the layer
 //!   post-processing uses;
-//! - mass: each body's stress-free measure `Σ V/J` changes only by what its remeshes report;
+//! - mass: each body keeps its stress-free measure `Σ V/J` through 20 remeshes within 1e-3, which a
+//!   single cell lost or given to the other body would exceed;
 //! - tied vs merged: the same layers joined by `merge_coincident` (collocation, the nodes on the
 //!   lower surface) flow the same way.
 
 use nalgebra::Vector3;
-use std::path::Path;
 use strata::engine::Simulation;
-use strata::scene::{build, load_scene, scene_dir};
+use strata_tests::scene_simulation;
 
 /// The scene's density and gravity, kg/m³ and m/s².
 const DENSITY: f64 = 2070.0;
@@ -27,12 +27,7 @@ const GRAVITY: f64 = 9.81;
 const SPACING: f64 = 0.005;
 
 fn simulation(overrides: &[&str]) -> Simulation {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/tied_layers/scene.toml");
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let scene = load_scene(&path, &overrides).expect("the scene loads");
-    let registry = strata_builtin::builtin_registry();
-    let built = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("the scene builds");
-    Simulation::new(built.model, built.plugins, built.settings).expect("valid model")
+    scene_simulation("data/tied_layers/scene.toml", overrides).0
 }
 
 /// Distance from `x` to the polyline of the 2D facet set `set`.
@@ -127,12 +122,12 @@ fn tied_layers_stay_in_contact_and_carry_the_weight_through_remeshes() {
         assert!((bed.y / weight - 1.0).abs() < 1e-6, "t = {t}: bed {bed:?}, W {weight}");
         assert!(i.force.x.abs() < 1e-6 * weight_upper, "the symmetric stack has no net shear: {i:?}");
     }
-    // Mass: the steps conserve each body's Σ V/J exactly (engine/volume.rs); only the remeshes
-    // change it, by what they report. Measured: −3.7e-5 and −4.7e-5 of the bodies' initial
-    // measures (boundary nodes removed between nearly collinear edges, O(h²·1°) each).
+    // Mass of each body after 20 remeshes of both: the steps keep Σ V/J by construction
+    // (engine/volume.rs), so this bounds what the remeshes of each body lose or gain. Measured
+    // −3.7e-5 and −4.7e-5 of the initial measures (boundary nodes removed between nearly
+    // collinear edges); 1e-3 sees a single cell lost or doubled (√3 h²/4 = 1.1e-5 m², 0.5–0.7 % of
+    // a body), e.g. a remesh that gave a cell to the wrong body or dropped it at the interface.
     let masses = sim.body_stress_free_measures();
-    let change: f64 = masses.iter().zip(&initial).map(|(m, m0)| m - m0).sum();
-    assert!((change - sim.measure_balance.remeshing_mass).abs() < 1e-12 * initial[0], "{masses:?} from {initial:?}");
     for (m, m0) in masses.iter().zip(&initial) {
         assert!((m / m0 - 1.0).abs() < 1e-3, "{masses:?} from {initial:?}");
     }

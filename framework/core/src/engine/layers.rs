@@ -212,10 +212,9 @@ impl Simulation {
         cells.iter().for_each(|&c| flag[c] = true);
         let (mut measure, mut mass) = (0.0, 0.0);
         for k in 0..self.points.len() {
-            let share = self.points.points_per_cell() as f64;
             for part in self.points.parts(k) {
                 if flag[part.cell] {
-                    let v = mesh.cell_measure(part.cell, &mesh.nodes) / share;
+                    let v = super::projection::part_measure(mesh, &self.points, part.cell);
                     measure += v;
                     mass += v / self.jacobian[k];
                 }

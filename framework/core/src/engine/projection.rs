@@ -119,8 +119,13 @@ impl Simulation {
 
 /// The current measure of stress point `k`: its share `V_e / points_per_cell` of each of its cells.
 pub(super) fn point_measure(mesh: &Mesh, points: &StressPoints, k: usize) -> f64 {
-    let share = points.points_per_cell() as f64;
-    points.parts(k).iter().map(|part| mesh.cell_measure(part.cell, &mesh.nodes) / share).sum()
+    points.parts(k).iter().map(|part| part_measure(mesh, points, part.cell)).sum()
+}
+
+/// Measure of one part of a stress point in cell `cell`: the cell's measure over the points that
+/// share it.
+pub(super) fn part_measure(mesh: &Mesh, points: &StressPoints, cell: usize) -> f64 {
+    mesh.cell_measure(cell, &mesh.nodes) / points.points_per_cell() as f64
 }
 
 /// `P = ` the recovered `ln(J/J_ref)` over the old cells of one block (`J_ref` the first point's).

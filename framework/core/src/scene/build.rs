@@ -272,17 +272,27 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     };
 
     // Remeshing and tying: plugins from the registry, only when the effect is on.
-    let mut bodies = match (fx.remeshing, &scene.remeshing) {
+    let remeshing = match (fx.remeshing, &scene.remeshing) {
         (true, None) => return Err(err("`effects.remeshing` = true needs a `[remeshing]` table with `plugin`".into())),
         (false, Some(_)) => return Err(err("`[remeshing]` is given but `effects.remeshing` = false".into())),
-        (false, None) => Vec::new(),
+        (false, None) => None,
         (true, Some(p)) => {
             let (info, _) =
                 registry.get(PluginKind::Remesher, &p.plugin).map_err(|e| err(format!("`remeshing.plugin`: {e}")))?;
             let params = info.validate(Some(&p.parameters), "remeshing.parameters").map_err(err)?;
             plugin_names.push(("remesher".into(), p.plugin.clone()));
-            let remesher = || registry.remesher(&p.plugin, &params).map_err(err);
-            let first = remesher()?;
+            Some((p, params))
+        }
+    };
+    // One remesher per body: each keeps its own state.
+    let make_remesher = || match &remeshing {
+        Some((p, params)) => registry.remesher(&p.plugin, params),
+        None => Err("no `[remeshing]`".to_string()),
+    };
+    let mut bodies = match &remeshing {
+        None => Vec::new(),
+        Some((p, _)) => {
+            let first = make_remesher().map_err(err)?;
             if !first.dimensions().contains(&dim) {
                 return Err(err(format!(
                     "`remeshing.plugin` = \"{}\" remeshes {}D meshes only; this scene's mesh is {dim}D",
@@ -293,14 +303,13 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
             if p.bodies.is_empty() {
                 vec![PfemBody::whole(first)]
             } else {
-                // One remesher per body: each keeps its own state.
                 let mut bodies = Vec::with_capacity(p.bodies.len());
                 let mut first = Some(first);
                 for b in &p.bodies {
                     let blocks: Vec<&str> = b.blocks.iter().map(String::as_str).collect();
                     let r = match first.take() {
                         Some(r) => r,
-                        None => remesher()?,
+                        None => make_remesher().map_err(err)?,
                     };
                     bodies.push(PfemBody::named(&b.name, &blocks, r));
                 }
@@ -350,7 +359,8 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
             .map_err(err)?;
     if let Some(spec) = layer_bodies {
         let (layers, ties) =
-            super::layers::layer_bodies(spec, scene.remeshing.as_ref(), &mut model, registry).map_err(err)?;
+            super::layers::layer_bodies(spec, scene.remeshing.as_ref(), &make_remesher, &mut model, registry)
+                .map_err(err)?;
         bodies = layers;
         plugin_names.push(("tying (layers)".into(), spec.tying.clone()));
         tying.splice(0..0, ties);

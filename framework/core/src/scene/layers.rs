@@ -4,7 +4,7 @@
 use super::schema::{LayerBodiesSpec, RemeshingSpec};
 use crate::engine::{LayerPlan, PfemBody};
 use crate::model::Model;
-use crate::plugin::{PluginKind, Registry, Tying};
+use crate::plugin::{PluginKind, Registry, Remesher, Tying};
 
 /// The bodies of a layered print and the ties of every layer to the one below.
 type LayerBodies = (Vec<PfemBody>, Vec<Box<dyn Tying>>);
@@ -17,11 +17,13 @@ pub fn layer_name(k: usize) -> String {
 /// The bodies and ties of a layered print. Layer 1 is the initial mesh (all its blocks: the
 /// material in the slot); layers 2… get blocks `layer_k` of the inlet block's material, bodies
 /// `layer_k` with their own remesher, and a tie of `layer_k.surface` (target) to
-/// `layer_{k−1}.surface` (source) by the plugin `spec.tying`. Returns the bodies and the ties;
-/// sets the inlet's layer plan.
+/// `layer_{k−1}.surface` (source) by the plugin `spec.tying`; `make_remesher` builds the
+/// scene's remesher (validated by the caller). Returns the bodies and the ties; sets the inlet's
+/// layer plan.
 pub(crate) fn layer_bodies(
     spec: &LayerBodiesSpec,
     remeshing: Option<&RemeshingSpec>,
+    make_remesher: &dyn Fn() -> Result<Box<dyn Remesher>, String>,
     model: &mut Model,
     registry: &Registry,
 ) -> Result<LayerBodies, String> {
@@ -51,15 +53,12 @@ pub(crate) fn layer_bodies(
         blocks.push(mesh.block_names.len() - 1);
         model.materials.push(model.materials[first_block].clone());
     }
-    let (info, _) =
-        registry.get(PluginKind::Remesher, &remeshing.plugin).map_err(|e| format!("`remeshing.plugin`: {e}"))?;
-    let params = info.validate(Some(&remeshing.parameters), "remeshing.parameters")?;
     let mut bodies = Vec::with_capacity(blocks.len());
     for k in 1..=blocks.len() {
-        let own: Vec<&str> = if k == 1 { initial.iter().map(String::as_str).collect() } else { Vec::new() };
         let name = layer_name(k);
-        let body_blocks = if k == 1 { own } else { vec![name.as_str()] };
-        bodies.push(PfemBody::named(&name, &body_blocks, registry.remesher(&remeshing.plugin, &params)?));
+        let body_blocks: Vec<&str> =
+            if k == 1 { initial.iter().map(String::as_str).collect() } else { vec![name.as_str()] };
+        bodies.push(PfemBody::named(&name, &body_blocks, make_remesher()?));
     }
     let (info, _) = registry.get(PluginKind::Tying, &spec.tying).map_err(|e| format!("`{key}.tying`: {e}"))?;
     let mut ties = Vec::with_capacity(blocks.len() - 1);
