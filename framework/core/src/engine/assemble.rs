@@ -70,6 +70,16 @@ impl std::fmt::Display for EvaluationFailure {
     }
 }
 
+/// The integrator's end-of-step kinematics, `dim` entries per node each.
+pub(crate) struct Kinematics {
+    /// `v_{n+1}`.
+    pub velocity: Vec<f64>,
+    /// `a_{n+1}`.
+    pub acceleration: Vec<f64>,
+    /// The acceleration of the inertia term, `a_int` (`a_{n+1-α}` for α-Bossak).
+    pub inertia: Vec<f64>,
+}
+
 /// Per-step inputs of an evaluation.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct StepContext {
@@ -273,7 +283,7 @@ impl Simulation {
         self.phase_times.add(Phase::Assemble, start);
         let start = Instant::now();
         self.add_body_and_inertia_forces(ctx, residual, &mut system, want_tangent);
-        self.add_surface_loads(ctx, residual, &mut system, want_tangent);
+        self.add_surface_loads(ctx.time, residual, &mut system, want_tangent);
         self.phase_times.add(Phase::Loads, start);
         let start = Instant::now();
         if let Some(cond) = &self.condensation {
@@ -303,7 +313,7 @@ impl Simulation {
 
     /// `Σ_k c_k V_0,k w_k,a` per node `a`: the row-sum lumped integral of a coefficient that is
     /// constant per stress point.
-    fn lumped_integral(&self, coefficient: impl Fn(usize) -> f64) -> Vec<f64> {
+    pub(crate) fn lumped_integral(&self, coefficient: impl Fn(usize) -> f64) -> Vec<f64> {
         let mut out = vec![0.0; self.model.mesh.n_nodes()];
         for (k, g) in self.geometry.iter().enumerate() {
             let c = coefficient(k);
@@ -322,16 +332,7 @@ impl Simulation {
         want_tangent: bool,
     ) {
         let inertia = self.plugins.integrator.has_inertia();
-        if let Some(body_force) = &self.model.body_force {
-            let volume = self.lumped_integral(|_| 1.0);
-            let per = self.dim() + 1;
-            for (node, v) in volume.iter().enumerate() {
-                let b = body_force(ctx.time, &self.initial_positions[node]);
-                for i in 0..self.dim() {
-                    residual[node * per + i] -= b[i] * v;
-                }
-            }
-        }
+        self.add_body_force(ctx.time, residual);
         if self.model.gravity.is_none() && !inertia {
             return;
         }
@@ -339,21 +340,8 @@ impl Simulation {
         let per = dim + 1;
         let mass = self.lumped_mass();
         let n = self.model.mesh.n_nodes();
-        let mut a_int = vec![0.0; n * dim];
-        if inertia {
-            let du: Vec<f64> = (0..n * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect();
-            let (mut v, mut a) = (vec![0.0; n * dim], vec![0.0; n * dim]);
-            self.plugins.integrator.correct(
-                ctx.dt,
-                &du,
-                &self.velocity,
-                &self.acceleration,
-                &mut v,
-                &mut a,
-                &mut a_int,
-            );
-        }
-        let g = self.model.gravity.unwrap_or_else(Vector3::zeros) * self.model.gravity_amplitude.at(ctx.time);
+        let a_int = if inertia { self.end_of_step_kinematics(ctx.dt).inertia } else { vec![0.0; n * dim] };
+        let g = self.gravity(ctx.time);
         for node in 0..n {
             for i in 0..dim {
                 let dof = node * per + i;
@@ -365,9 +353,55 @@ impl Simulation {
         }
     }
 
-    fn add_surface_loads(
+    /// Adds `−b V_a` to the displacement rows of every node: the programmatic body force `b` at
+    /// `time` on the lumped volume.
+    pub(crate) fn add_body_force(&self, time: f64, residual: &mut [f64]) {
+        let Some(body_force) = &self.model.body_force else { return };
+        let volume = self.lumped_integral(|_| 1.0);
+        let per = self.dim() + 1;
+        for (node, v) in volume.iter().enumerate() {
+            let b = body_force(time, &self.initial_positions[node]);
+            for i in 0..self.dim() {
+                residual[node * per + i] -= b[i] * v;
+            }
+        }
+    }
+
+    /// Gravitational acceleration at `time` (zero without gravity).
+    pub(crate) fn gravity(&self, time: f64) -> Vector3<f64> {
+        self.model.gravity.unwrap_or_else(Vector3::zeros) * self.model.gravity_amplitude.at(time)
+    }
+
+    /// The displacement increments `Δu` of the current unknowns, `dim` per node.
+    pub(crate) fn displacement_increments(&self) -> Vec<f64> {
+        let dim = self.dim();
+        let per = dim + 1;
+        (0..self.model.mesh.n_nodes() * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect()
+    }
+
+    /// Velocity, acceleration and inertia acceleration at the end of a step of size `dt` that
+    /// ends at the current unknowns (the integrator's correction, nothing committed).
+    pub(crate) fn end_of_step_kinematics(&self, dt: f64) -> Kinematics {
+        let du = self.displacement_increments();
+        let n = du.len();
+        let mut k = Kinematics { velocity: vec![0.0; n], acceleration: vec![0.0; n], inertia: vec![0.0; n] };
+        self.plugins.integrator.correct(
+            dt,
+            &du,
+            &self.velocity,
+            &self.acceleration,
+            &mut k.velocity,
+            &mut k.acceleration,
+            &mut k.inertia,
+        );
+        k
+    }
+
+    /// Adds the surface loads at `time` to `residual` (`−f_ext`) and, with `want_tangent`, the
+    /// follower pressure's tangent to the matrix.
+    pub(crate) fn add_surface_loads(
         &self,
-        ctx: StepContext,
+        time: f64,
         residual: &mut [f64],
         system: &mut super::system::LinearSystem,
         want_tangent: bool,
@@ -382,7 +416,7 @@ impl Simulation {
         for load in &self.model.neumann {
             match load {
                 Neumann::Traction { facets, initial_measure, value, amplitude, .. } => {
-                    let t = value * amplitude.at(ctx.time);
+                    let t = value * amplitude.at(time);
                     for f in 0..facets.len() {
                         let share = initial_measure[f] / dim as f64;
                         for &n in facets.facet(f) {
@@ -395,7 +429,7 @@ impl Simulation {
                 Neumann::Pressure { facets, value, amplitude, .. } => {
                     // Nodal force -P N / c with N the area-weighted normal (|N| = length in 2D,
                     // twice the area in 3D), c = 2 in 2D (half the segment per node) and 6 in 3D.
-                    let p = value * amplitude.at(ctx.time);
+                    let p = value * amplitude.at(time);
                     let share = if dim == 2 { 0.5 } else { 1.0 / 6.0 };
                     for f in 0..facets.len() {
                         let nodes = facets.facet(f);

@@ -9,7 +9,8 @@
 //! lists and surface-load facets (they follow the particles after a remesh), the counters and
 //! phase times (so that `summary.json` stays cumulative), the cut log, the failure of the printed
 //! structure and what its monitor measured (a run that records a failure and goes on, or the
-//! displacement rates of the limit-point evidence), and the integrator's own history.
+//! displacement rates of the limit-point evidence), the integrator's own history and the energy
+//! balance of the kinetic-energy bound (engine/energy.rs).
 //!
 //! Not saved, because the next step rebuilds them before using them: the stress-point geometry,
 //! the linear system and its symbolic analysis (a resumed run builds its pattern once more than an
@@ -18,6 +19,7 @@
 //!
 //! [`MaterialBlock::save_state`]: crate::plugin::MaterialBlock::save_state
 
+use super::energy::EnergyBalance;
 use super::failure::{FailureEvent, StructureState};
 use super::simulation::Simulation;
 use super::stats::{PhaseTimes, RunCounters};
@@ -75,6 +77,8 @@ pub struct SimulationState {
     pub failure: Option<FailureEvent>,
     /// What the structure monitor measured at the last accepted step ([`Simulation::structure`]).
     pub structure: StructureState,
+    /// Kinetic energy and work over the accepted steps ([`Simulation::energy_balance`]).
+    pub energy: EnergyBalance,
 }
 
 /// The committed states of the stress points of one block.
@@ -149,6 +153,7 @@ impl Simulation {
             cut_log: self.cut_log.clone(),
             failure: self.failure.clone(),
             structure: self.structure.clone(),
+            energy: self.energy,
         })
     }
 
@@ -182,6 +187,7 @@ impl Simulation {
             cut_log,
             failure,
             structure,
+            energy,
         } = state;
         self.plugins.integrator.restore_state(&integrator)?;
         if let Some(remesher) = self.plugins.remesher.as_mut() {
@@ -237,6 +243,7 @@ impl Simulation {
         self.cut_log = cut_log;
         self.failure = failure;
         self.structure = structure;
+        self.energy = energy;
         self.geometry.clear();
         self.system = None;
         self.condensation = None;

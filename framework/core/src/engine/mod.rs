@@ -8,6 +8,7 @@ mod buckling_mode;
 mod checkpoint;
 mod condensation;
 mod contact;
+mod energy;
 mod failure;
 mod gather;
 mod inlet;
@@ -27,6 +28,7 @@ pub use assemble::EvaluationFailure;
 pub use balance::MeasureBalance;
 pub use buckling_mode::BucklingMode;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
+pub use energy::EnergyBalance;
 pub use failure::{
     EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, RATE_GROWTH, RATE_HISTORY, StructureState,
 };

@@ -48,6 +48,15 @@ pub enum NewtonFailure {
     /// A process function (nozzle path, inlet rate, obstacle motion) failed, or nodes still went
     /// through an obstacle after the last contact pass.
     Process(String),
+    /// Newton converged, but the step would give the body more kinetic energy than the bound of
+    /// engine/energy.rs allows: twice the energy supplied to it (a blown-up state).
+    EnergyGrowth {
+        /// Kinetic energy the steps would have given the body, `K_0 + Σ ΔK`, J (J/m in 2D).
+        kinetic: f64,
+        /// Energy supplied, the initial kinetic energy and the work of the loads and of the
+        /// prescribed motions, `K_0 + W`, J (J/m in 2D).
+        supplied: f64,
+    },
 }
 
 impl std::fmt::Display for NewtonFailure {
@@ -65,6 +74,11 @@ impl std::fmt::Display for NewtonFailure {
             ),
             Self::LinearSolver(e) => write!(f, "linear solver: {e}"),
             Self::Process(e) => write!(f, "process: {e}"),
+            Self::EnergyGrowth { kinetic, supplied } => write!(
+                f,
+                "converged, but the kinetic energy would be {kinetic:.3e} J, more than twice the {supplied:.3e} J \
+                 supplied by the initial motion, the loads and the prescribed motions: energy created by the numerics"
+            ),
         }
     }
 }
@@ -101,9 +115,6 @@ fn merit(ru: f64, rp: f64, scales: &super::simulation::Scales) -> f64 {
     (ru / scales.force).powi(2) + (rp / scales.volume).powi(2)
 }
 
-/// Next trial step length after the trial `α` was rejected with merit `φ(α)`: the minimiser of
-/// the quadratic through `φ(0)`, `φ'(0) = -2 φ(0)` and `φ(α)`,
-/// `α* = φ(0) α² / (φ(α) - φ(0) + 2 φ(0) α)`, safeguarded to `[0.1 α, 0.5 α]`.
 /// Divergence test on the scaled residual `r = √φ` ([`merit`]), so that the momentum residual
 /// (a force) and the pressure residual (a volume) are compared in their own scales: diverged when
 /// `r > factor · max(r_0, atol)` after the first iterate (`atol`: the absolute tolerance, the
@@ -119,6 +130,9 @@ fn diverged(
     (r > factor * r0.max(atol)).then_some((r, r0))
 }
 
+/// Next trial step length after the trial `α` was rejected with merit `φ(α)`: the minimiser of
+/// the quadratic through `φ(0)`, `φ'(0) = -2 φ(0)` and `φ(α)`,
+/// `α* = φ(0) α² / (φ(α) - φ(0) + 2 φ(0) α)`, safeguarded to `[0.1 α, 0.5 α]`.
 fn backtrack(alpha: f64, merit_0: f64, merit_alpha: f64) -> f64 {
     let curvature = merit_alpha - merit_0 + 2.0 * merit_0 * alpha;
     let minimiser = if curvature > 0.0 && curvature.is_finite() { merit_0 * alpha * alpha / curvature } else { 0.0 };

@@ -124,6 +124,8 @@ pub struct Simulation {
     pub(crate) inlet_advance: f64,
     /// Domain measure bookkeeping (inlet, remeshing).
     pub measure_balance: super::balance::MeasureBalance,
+    /// Kinetic energy and work over the accepted steps (dynamic runs, engine/energy.rs).
+    pub(crate) energy: super::energy::EnergyBalance,
     /// What the structure monitor measured at the last accepted step (activation runs).
     pub structure: super::failure::StructureState,
 }
@@ -224,6 +226,7 @@ impl Simulation {
             obstacle_contacts: vec![0; model.process.obstacles.len()],
             inlet_advance: 0.0,
             measure_balance: Default::default(),
+            energy: Default::default(),
             model,
             plugins,
             settings,

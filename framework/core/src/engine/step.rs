@@ -1,7 +1,7 @@
 //! One time step: activate (`activation.rs`) → extrude (`inlet.rs`) → remesh if due
 //! (`remesh.rs`) → detect contact (`contact.rs`) → tying constraint → geometry and pattern →
-//! predict → Newton → (re-solve while nodes went through an obstacle) → commit, or cut the step
-//! and retry from predict.
+//! predict → Newton → (re-solve while nodes went through an obstacle) → energy bound
+//! (`energy.rs`) → commit, or cut the step and retry from predict.
 
 use super::assemble::StepContext;
 use super::condensation::Condensation;
@@ -66,9 +66,10 @@ pub struct CutRecord {
 }
 
 /// What kind of failure ended a step: the step could not be set up, a process function failed,
-/// the linear solver failed, or no attempt found an equilibrium. Only the last can be a limit
-/// point of a printed structure, and only with [`LimitPointEvidence`]; the others are numerical
-/// failures whatever the run.
+/// the linear solver failed, an attempt converged to a state with energy the loads did not
+/// supply, or no attempt found an equilibrium. Only the last can be a limit point of a printed
+/// structure, and only with [`LimitPointEvidence`]; the others are numerical failures whatever
+/// the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepFailureKind {
     /// Activation, extrusion, remeshing, contact detection, the tying constraint, the geometry,
@@ -79,6 +80,9 @@ pub enum StepFailureKind {
     Process,
     /// The linear solver failed (singular matrix, factorization error) in an attempt.
     LinearSolver,
+    /// An attempt converged, but to more kinetic energy than the bound of engine/energy.rs
+    /// allows (twice the energy supplied): the state has blown up.
+    EnergyGrowth,
     /// Every attempt failed without a solver or process error: cells inverted, the material
     /// failed, Newton diverged or reached its cap, or the accepted step collapsed.
     NoEquilibrium,
@@ -91,6 +95,7 @@ impl StepFailureKind {
             Self::SetUp => "set-up error",
             Self::Process => "process (script) error",
             Self::LinearSolver => "linear-solver error",
+            Self::EnergyGrowth => "kinetic energy the loads did not supply",
             Self::NoEquilibrium => "no convergence",
         }
     }
@@ -100,6 +105,7 @@ impl StepFailureKind {
         match failure {
             NewtonFailure::Process(_) => Self::Process,
             NewtonFailure::LinearSolver(_) => Self::LinearSolver,
+            NewtonFailure::EnergyGrowth { .. } => Self::EnergyGrowth,
             NewtonFailure::Evaluation(_)
             | NewtonFailure::NotFinite
             | NewtonFailure::Diverged { .. }
@@ -109,12 +115,14 @@ impl StepFailureKind {
 }
 
 /// The attempt failure that names a failed step: the first process error, else the first
-/// linear-solver error (the diagnosis is then not a mechanical one, whatever the other attempts
-/// did), else the last failure.
+/// linear-solver error, else the first energy growth (the diagnosis is then not a mechanical
+/// one, whatever the other attempts did: a blown-up state also inverts cells at smaller steps),
+/// else the last failure.
 fn decisive(failures: &[NewtonFailure]) -> &NewtonFailure {
     let first_of = |kind| failures.iter().find(|f| StepFailureKind::of(f) == kind);
     first_of(StepFailureKind::Process)
         .or_else(|| first_of(StepFailureKind::LinearSolver))
+        .or_else(|| first_of(StepFailureKind::EnergyGrowth))
         .unwrap_or_else(|| failures.last().expect("a failed step has attempts"))
 }
 
@@ -267,6 +275,9 @@ impl Simulation {
                     )));
                 }
             }
+            // The converged state of the last contact pass must also be one the loads supplied
+            // the energy of (engine/energy.rs).
+            let mut outcome = outcome.and_then(|iterations| Ok((iterations, self.check_energy(self.time + h, h)?)));
             let mut factorized = self.plugins.linear_solver.stats().numeric_factorizations > factorizations;
             if outcome.is_ok() && !factorized && self.checks_stability() {
                 // Accepted without a solve (the predictor was exact): the monitor needs the
@@ -277,7 +288,8 @@ impl Simulation {
                 }
             }
             match outcome {
-                Ok(iterations) => {
+                Ok((iterations, energy)) => {
+                    self.record_energy(energy);
                     self.commit(h);
                     self.settle_contacts(h).map_err(|e| setup_failure(self.time, h, "settling contact", e))?;
                     self.monitor_structure(h)
@@ -475,11 +487,10 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         let n = self.model.mesh.n_nodes();
-        let du: Vec<f64> = (0..n * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect();
-        let (mut v, mut a, mut a_int) = (vec![0.0; n * dim], vec![0.0; n * dim], vec![0.0; n * dim]);
-        self.plugins.integrator.correct(h, &du, &self.velocity, &self.acceleration, &mut v, &mut a, &mut a_int);
-        self.velocity = v;
-        self.acceleration = a;
+        let du = self.displacement_increments();
+        let kinematics = self.end_of_step_kinematics(h);
+        self.velocity = kinematics.velocity;
+        self.acceleration = kinematics.acceleration;
         for node in 0..n {
             let mut d = Vector3::zeros();
             for i in 0..dim {
@@ -513,6 +524,9 @@ fn advice_for(failure: &NewtonFailure) -> String {
         }
         NewtonFailure::LinearSolver(_) => {
             "the effective matrix is singular: check that the Dirichlet conditions remove every rigid-body motion (quasi-static runs need them)".into()
+        }
+        NewtonFailure::EnergyGrowth { .. } => {
+            "the motion gained kinetic energy that no load supplied: the velocities blew up (grid-scale noise that neither the material nor the integrator damps, amplified as the step is cut); more numerical damping (`time.parameters.alpha` towards -1/3) or a finer mesh, see docs/robustness.md".into()
         }
         NewtonFailure::IterationCap { .. } | NewtonFailure::Diverged { .. } | NewtonFailure::NotFinite => {
             "Newton does not converge even at small steps: a limit point (buckling/collapse) or an inconsistent tangent in a plugin; try `strata check` and smaller `time.dt`".into()

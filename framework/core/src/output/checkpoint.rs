@@ -26,8 +26,8 @@
 use super::atomic::write_atomic;
 use super::scene_identity::{FNV_OFFSET, SceneIdentity, fnv1a};
 use crate::engine::{
-    BlockState, CutRecord, EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, LoadState, Phase, PhaseTimes,
-    RunCounters, SimulationState, StructureState,
+    BlockState, CutRecord, EnergyBalance, EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, LoadState,
+    Phase, PhaseTimes, RunCounters, SimulationState, StructureState,
 };
 use crate::mesh::{FacetSet, Mesh};
 use crate::plugin::LinearSolverStats;
@@ -38,9 +38,10 @@ use std::path::{Path, PathBuf};
 
 /// Version of the checkpoint format this build writes and reads.
 /// Version 3 added the cut log, the failure of the printed structure and the structure monitor's
-/// state; version 4 identifies the scene by its values ([`SceneIdentity`]) instead of its text.
-/// Files of older versions are refused.
-pub const FORMAT_VERSION: u32 = 4;
+/// state; version 4 identifies the scene by its values ([`SceneIdentity`]) instead of its text;
+/// version 5 added the energy balance of the kinetic-energy bound ([`EnergyBalance`]). Files of
+/// older versions are refused.
+pub const FORMAT_VERSION: u32 = 5;
 
 /// The first bytes of every checkpoint file.
 const MAGIC: &[u8; 18] = b"strata-checkpoint\n";
@@ -231,8 +232,9 @@ pub fn decode_checkpoint(bytes: &[u8]) -> Result<Checkpoint, String> {
 /// Why a checkpoint of format version `found` cannot be read.
 fn version_message(found: u32) -> String {
     let hint = if found < FORMAT_VERSION {
-        " (an older strata wrote it; version 4 identifies the scene by its values, version 3 added the cut \
-         log and the structure's failure, which a resumed run needs: run the scene again from the start)"
+        " (an older strata wrote it; version 5 added the energy balance, version 4 identifies the scene by its \
+         values, version 3 added the cut log and the structure's failure, which a resumed run needs: run the \
+         scene again from the start)"
     } else {
         ""
     };
@@ -441,6 +443,7 @@ fn write_state(w: &mut Writer, s: &SimulationState) {
         cut_log,
         failure,
         structure,
+        energy,
     } = s;
     write_mesh(w, mesh);
     w.f64(*time);
@@ -489,6 +492,8 @@ fn write_state(w: &mut Writer, s: &SimulationState) {
     }
     write_failure(w, failure.as_ref());
     write_structure(w, structure);
+    let EnergyBalance { initial_kinetic, kinetic_gain, work } = energy;
+    [initial_kinetic, kinetic_gain, work].into_iter().for_each(|e| w.f64(*e));
 }
 
 /// Code of a failure kind in a checkpoint (0: no failure); the match makes a new kind a compile
@@ -631,6 +636,7 @@ fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
         .collect::<Result<_, String>>()?;
     let failure = read_failure(r)?;
     let structure = read_structure(r)?;
+    let energy = EnergyBalance { initial_kinetic: r.f64()?, kinetic_gain: r.f64()?, work: r.f64()? };
     Ok(SimulationState {
         mesh,
         time,
@@ -654,6 +660,7 @@ fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
         cut_log,
         failure,
         structure,
+        energy,
     })
 }
 
@@ -817,6 +824,7 @@ mod tests {
                 displacement_rates: vec![1e-3, odd(3), 5e-324],
                 stability_unchecked_steps: 2,
             },
+            energy: EnergyBalance { initial_kinetic: odd(1), kinetic_gain: 0.1 + 0.2, work: odd(3) },
             mesh,
         };
         Checkpoint {
@@ -852,6 +860,7 @@ mod tests {
         assert_eq!(back.state.cut_log[0], checkpoint().state.cut_log[0]);
         assert_eq!(back.state.cut_log[1].reason, "ünïcode");
         assert_eq!(back.state.structure.stability_unchecked_steps, 2);
+        assert_eq!(back.state.energy.kinetic_gain, 0.1 + 0.2);
         assert_eq!(back.state.displacement[0].y.to_bits(), (-0.0f64).to_bits());
         assert!(back.state.velocity[3].is_nan());
     }

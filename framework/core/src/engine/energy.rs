@@ -1,0 +1,191 @@
+//! The kinetic-energy bound of a dynamic run: a step is accepted only if the kinetic energy the
+//! steps have given the body stays within twice the energy that was supplied to it.
+//!
+//! Newton's test is relative to the step's first residual (engine/newton.rs), so it cannot tell a
+//! converged step of a blown-up state from a physical one: when grid-scale noise makes the
+//! velocities large, the inertia of the predictor makes the first residual as large, and a step is
+//! accepted whatever its state. Energy can tell. Over the steps of a run, the work of the loads
+//! and of the prescribed motions `W` goes into kinetic energy `K`, stored energy `Ψ ≥ 0` and
+//! dissipation `D ≥ 0` (the material is elastic-viscoplastic and starts stress-free; α-Bossak with
+//! `α ≤ 0` dissipates too): `K − K_0 = W − Ψ − D ≤ W`. A state whose kinetic energy exceeds
+//! `K_0 + W` has been given energy by the numerics.
+//!
+//! Only the changes over the steps, the solution of the equations of motion, are summed: the
+//! kinetic energy a remesh, the inlet's new rows, element activation or the contact settling
+//! change between steps is not (a remesh or the inlet also changes the mass, so `K` changes
+//! without a force doing work). What a remesh does to the stored energy (a volume state projected
+//! out of agreement with the pressure) is not measured either; a step that turns it into motion is
+//! counted, which is how a remeshed run that blows up is caught.
+//!
+//! The balance is summed at the end of every accepted step: `ΔK = ½ Σ_a m_a (|v_{n+1}|² −
+//! |v_n|²)` with the step's lumped mass, and `W = Σ Δu · (f_ext + s)` with the loads `f_ext`
+//! (gravity, body force, surface loads) at the end of the step and the reactions `s` of the
+//! prescribed dofs (Dirichlet conditions, contact, inlet; [`Simulation::support_forces`]). Under
+//! gravity the work `m g · Δu` is exact; the end-of-step forces make the work of moving supports
+//! and time-dependent loads first order in the step.
+
+use super::newton::NewtonFailure;
+use super::simulation::Simulation;
+
+/// The kinetic energy and the work summed over the accepted steps of a dynamic run (zero for a
+/// quasi-static one). Energies are in J (J/m in 2D).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyBalance {
+    /// Kinetic energy at the start of the first step, `K_0`.
+    pub initial_kinetic: f64,
+    /// Sum over the accepted steps of the change of kinetic energy over the step.
+    pub kinetic_gain: f64,
+    /// Sum over the accepted steps of the work of the loads and of the prescribed motions.
+    pub work: f64,
+}
+
+/// What an accepted attempt adds to the [`EnergyBalance`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct StepEnergy {
+    /// Kinetic energy at the start of the step.
+    start: f64,
+    /// Change of kinetic energy over the step.
+    gain: f64,
+    /// Work of the loads and of the prescribed motions over the step.
+    work: f64,
+}
+
+impl EnergyBalance {
+    /// Kinetic energy as the steps made it, `K_0 + Σ ΔK`.
+    pub fn kinetic(&self) -> f64 {
+        self.initial_kinetic + self.kinetic_gain
+    }
+
+    /// Energy supplied to the body, `K_0 + W`.
+    pub fn supplied(&self) -> f64 {
+        self.initial_kinetic + self.work
+    }
+
+    /// The balance after `step`; the first step of a run sets `K_0`.
+    fn after(self, step: StepEnergy, first: bool) -> Self {
+        Self {
+            initial_kinetic: if first { step.start } else { self.initial_kinetic },
+            kinetic_gain: self.kinetic_gain + step.gain,
+            work: self.work + step.work,
+        }
+    }
+}
+
+/// Largest ratio of the kinetic energy to the energy supplied, `K_0 + Σ ΔK ≤ 2 (K_0 + W)`.
+/// Physically the ratio is at most 1 (module docs). Measured on the suite's dynamic runs:
+/// 0.998 on the no-slip dam break (`tests/data/dam_break_no_slip`), the first step of a body
+/// starting from rest under gravity is `2 (½ − α)² / (1 − α)³` (0.58 at α = −0.3): the first
+/// acceleration starts from `a_0 = 0`. The factor 2 leaves the end-of-step work of moving
+/// supports its first-order error and the remeshes their small change of stored energy; a state
+/// above it has been given as much energy again as the loads supplied, which no discretisation
+/// error of a run that resolves its motion does. The blown-up α = −0.1 dam break crosses it at
+/// t = 0.1593 s and reaches 1e7 before its cells invert (docs/robustness.md).
+const KINETIC_ENERGY_FACTOR: f64 = 2.0;
+
+/// Whether `balance` breaks the bound [`KINETIC_ENERGY_FACTOR`], with `floor` the energy below
+/// which kinetic energy is round-off (a body at rest without loads supplies nothing).
+fn energy_created(balance: &EnergyBalance, floor: f64) -> bool {
+    // `!(≤)`: a kinetic energy that is NaN breaks it too.
+    !(balance.kinetic() <= KINETIC_ENERGY_FACTOR * balance.supplied().max(0.0) + floor)
+}
+
+impl Simulation {
+    /// The energy of the converged attempt of size `dt` (at the current unknowns, with
+    /// [`Simulation::support_forces`] from its last residual); an [`NewtonFailure::EnergyGrowth`]
+    /// when it would break the bound [`KINETIC_ENERGY_FACTOR`]. Quasi-static runs have no kinetic
+    /// energy: nothing to check.
+    pub(crate) fn check_energy(&mut self, time: f64, dt: f64) -> Result<StepEnergy, NewtonFailure> {
+        if !self.plugins.integrator.has_inertia() {
+            return Ok(StepEnergy::default());
+        }
+        let step = StepEnergy { work: self.step_work(time), ..self.kinetic_energy_change(dt) };
+        let balance = self.energy.after(step, self.step == 0);
+        // The energy of the model's scales (force `G L^(d-1)` times length `L`): the absolute
+        // tolerance of Newton's test in energy.
+        let floor = self.settings.absolute_tolerance * self.scales.force * self.scales.length;
+        if energy_created(&balance, floor) {
+            return Err(NewtonFailure::EnergyGrowth { kinetic: balance.kinetic(), supplied: balance.supplied() });
+        }
+        Ok(step)
+    }
+
+    /// Adds the energy of the accepted step to the run's balance.
+    pub(crate) fn record_energy(&mut self, step: StepEnergy) {
+        self.energy = self.energy.after(step, self.step == 0);
+    }
+
+    /// The run's energy balance at the last accepted step.
+    pub fn energy_balance(&self) -> EnergyBalance {
+        self.energy
+    }
+
+    /// Kinetic energy at the start of the step and its change over a step of size `dt` ending at
+    /// the current unknowns, with the step's lumped mass.
+    fn kinetic_energy_change(&self, dt: f64) -> StepEnergy {
+        let dim = self.dim();
+        let mass = self.lumped_mass();
+        let end = self.end_of_step_kinematics(dt).velocity;
+        let kinetic = |v: &[f64]| -> f64 {
+            let speed2 = |node: usize| v[node * dim..(node + 1) * dim].iter().map(|x| x * x).sum::<f64>();
+            mass.iter().enumerate().map(|(node, m)| 0.5 * m * speed2(node)).sum()
+        };
+        let start = kinetic(&self.velocity);
+        StepEnergy { start, gain: kinetic(&end) - start, work: 0.0 }
+    }
+
+    /// Work over the step ending at `time` and at the current unknowns: `Σ Δu · f_ext` of the
+    /// loads at the end of the step plus `Σ Δu_c s_c` of the reactions of the prescribed dofs.
+    fn step_work(&mut self, time: f64) -> f64 {
+        let dim = self.dim();
+        let per = dim + 1;
+        // The load part of the residual, `−f_ext`, as the assembly adds it.
+        let mut loads = vec![0.0; self.unknowns.len()];
+        self.add_body_force(time, &mut loads);
+        let g = self.gravity(time);
+        for (node, m) in self.lumped_mass().iter().enumerate() {
+            for i in 0..dim {
+                loads[node * per + i] -= m * g[i];
+            }
+        }
+        let mut system = self.system.take().expect("system built");
+        self.add_surface_loads(time, &mut loads, &mut system, false);
+        let prescribed = |d: usize| system.prescribed[d];
+        let work = (0..self.unknowns.len())
+            .filter(|&d| !system.dofs.is_pressure(d))
+            .map(|d| {
+                let reaction = if prescribed(d) { self.support_forces[d] } else { 0.0 };
+                self.unknowns[d] * (reaction - loads[d])
+            })
+            .sum();
+        self.system = Some(system);
+        work
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{EnergyBalance, StepEnergy, energy_created};
+
+    /// Kinetic energy up to twice the energy supplied passes, above it fails; a run without
+    /// supply (no loads, at rest) fails only above the floor; negative work (supports that
+    /// brake the body) supplies nothing; NaN fails. The first step sets the initial kinetic
+    /// energy, which counts as supplied: a body launched with `K_0 = 5` that keeps it passes.
+    #[test]
+    fn kinetic_energy_is_bounded_by_twice_the_energy_supplied() {
+        let balance = |kinetic_gain: f64, work: f64| EnergyBalance { initial_kinetic: 0.0, kinetic_gain, work };
+        let floor = 1e-9;
+        assert!(!energy_created(&balance(2.0 * 3.0, 3.0), floor), "K = 2 W");
+        assert!(energy_created(&balance(2.0 * 3.0 * (1.0 + 1e-12), 3.0), floor), "K just above 2 W");
+        assert!(!energy_created(&balance(0.5e-9, 0.0), floor), "round-off at rest");
+        assert!(energy_created(&balance(2e-9, 0.0), floor), "above the floor without supply");
+        assert!(energy_created(&balance(1.0, -3.0), floor), "braking supplies nothing");
+        assert!(energy_created(&balance(f64::NAN, 3.0), floor), "NaN");
+        let launched = EnergyBalance::default().after(StepEnergy { start: 5.0, gain: -0.1, work: 0.0 }, true);
+        assert_eq!(launched, EnergyBalance { initial_kinetic: 5.0, kinetic_gain: -0.1, work: 0.0 });
+        assert!(!energy_created(&launched, floor));
+        let later = launched.after(StepEnergy { start: 99.0, gain: 5.0, work: 0.0 }, false);
+        assert_eq!(later.initial_kinetic, 5.0, "K_0 is set by the first step only");
+        assert!(!energy_created(&later, floor), "K = 9.9 ≤ 2 K_0");
+        assert!(energy_created(&later.after(StepEnergy { start: 0.0, gain: 0.2, work: 0.0 }, false), floor));
+    }
+}
