@@ -346,3 +346,40 @@ fn no_slip_dam_break_front_follows_martin_and_moyce() {
         run.remeshing_mass
     );
 }
+
+/// The no-slip scene at Bossak α = −0.1 (`strata run tests/data/dam_break_no_slip/scene.toml
+/// --set time.parameters.alpha=-0.1`), whose stuck tip blows up (see above): from t ≈ 0.159 s
+/// every step moves the tip's particles by about 1 mm (0.4 of the spacing) whatever its size,
+/// so the velocities grow like `1/Δt` as the step is cut. Before the kinetic-energy bound
+/// (framework/core/src/engine/energy.rs) Newton accepted every one of those steps (its test is
+/// relative to the first residual, the predictor's inertia `M v/(β Δt)`, up to 1e12 N): 780 steps
+/// in 8 minutes, the kinetic energy reaching 1.6e8 J/m (the column's potential energy is 3.6 J/m),
+/// the fastest particle 2300 m/s, the stress-free area 80 times the initial one, until cells
+/// inverted at every step size at t = 0.16064 s. Now the run stops as a numerical failure of kind
+/// `EnergyGrowth` where the kinetic energy passes twice the work of gravity (measured: t = 0.15927
+/// s, 7.2 J/m against 2.3 J/m, about 40 s in release): `cargo test --release -p strata-tests --test
+/// dam_break alpha -- --ignored --nocapture`.
+#[test]
+#[ignore = "about a minute in release: cargo test --release -p strata-tests --test dam_break alpha -- --ignored --nocapture"]
+fn no_slip_dam_break_at_alpha_minus_0_1_ends_as_energy_growth() {
+    use strata::engine::{RunError, StepFailureKind, run};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/dam_break_no_slip/scene.toml");
+    let scene = strata::scene::load_scene(&path, &["time.parameters.alpha=-0.1".into()]).expect("scene");
+    let dir = strata::scene::scene_dir(&path);
+    let built = strata::scene::build(&scene, "scene.toml", &dir, &strata_builtin::builtin_registry()).expect("built");
+    let mut sim = Simulation::new(built.model, built.plugins, built.settings).expect("simulation");
+    let start = std::time::Instant::now();
+    let outcome = run(&mut sim, built.control, &mut ());
+    let Err(RunError::Step(failure)) = outcome else { panic!("the blow-up must stop the run: {outcome:?}") };
+    let balance = sim.energy_balance();
+    println!(
+        "{failure}\nafter {} steps in {:.1} s: K = {:e}, supplied {:e}",
+        sim.step,
+        start.elapsed().as_secs_f64(),
+        balance.kinetic(),
+        balance.supplied()
+    );
+    assert_eq!(failure.kind, StepFailureKind::EnergyGrowth, "{failure}");
+    // Where the tip's noise takes over (the α = −0.3 run passes these times without a cut).
+    assert!(failure.time > 0.155 && failure.time < 0.1606, "t = {}", failure.time);
+}

@@ -17,12 +17,17 @@
 //! out of agreement with the pressure) is not measured either; a step that turns it into motion is
 //! counted, which is how a remeshed run that blows up is caught.
 //!
-//! The balance is summed at the end of every accepted step: `ΔK = ½ Σ_a m_a (|v_{n+1}|² −
-//! |v_n|²)` with the step's lumped mass, and `W = Σ Δu · (f_ext + s)` with the loads `f_ext`
-//! (gravity, body force, surface loads) at the end of the step and the reactions `s` of the
-//! prescribed dofs (Dirichlet conditions, contact, inlet; [`Simulation::support_forces`]). Under
-//! gravity the work `m g · Δu` is exact; the end-of-step forces make the work of moving supports
-//! and time-dependent loads first order in the step.
+//! The balance is summed at the end of every accepted step over the free dofs, the motion the
+//! equations of motion determine: `ΔK = ½ Σ_free m (v_{n+1}² − v_n²)` with the step's lumped mass
+//! `m`, and `W = Σ Δu · f_ext + Σ_c Δu_c (s_c − m_c a_int,c)` with the loads `f_ext` (gravity, body
+//! force, surface loads) at the end of the step and, at the prescribed dofs `c` (Dirichlet
+//! conditions, contact, inlet), the force `s_c − m_c a_int,c = f_int,c − f_ext,c` the material
+//! exerts on the support: the reaction of the last residual ([`Simulation::support_forces`])
+//! without the support node's own inertia. A prescribed node's velocity is the integrator's update
+//! of a motion it did not solve for and rings about the prescribed one (engine/contact.rs);
+//! counted, it put the kinetic energy of an impulsively pushed block at 1.25 times the work
+//! (tests/tests/energy_bound.rs). Under gravity the work `m g · Δu` is exact; the end-of-step
+//! forces make the work of moving supports and time-dependent loads first order in the step.
 
 use super::newton::NewtonFailure;
 use super::simulation::Simulation;
@@ -98,7 +103,7 @@ impl Simulation {
         if !self.plugins.integrator.has_inertia() {
             return Ok(StepEnergy::default());
         }
-        let step = StepEnergy { work: self.step_work(time), ..self.kinetic_energy_change(dt) };
+        let step = self.step_energy(time, dt);
         let balance = self.energy.after(step, self.step == 0);
         // The energy of the model's scales (force `G L^(d-1)` times length `L`): the absolute
         // tolerance of Newton's test in energy.
@@ -119,46 +124,48 @@ impl Simulation {
         self.energy
     }
 
-    /// Kinetic energy at the start of the step and its change over a step of size `dt` ending at
-    /// the current unknowns, with the step's lumped mass.
-    fn kinetic_energy_change(&self, dt: f64) -> StepEnergy {
-        let dim = self.dim();
-        let mass = self.lumped_mass();
-        let end = self.end_of_step_kinematics(dt).velocity;
-        let kinetic = |v: &[f64]| -> f64 {
-            let speed2 = |node: usize| v[node * dim..(node + 1) * dim].iter().map(|x| x * x).sum::<f64>();
-            mass.iter().enumerate().map(|(node, m)| 0.5 * m * speed2(node)).sum()
-        };
-        let start = kinetic(&self.velocity);
-        StepEnergy { start, gain: kinetic(&end) - start, work: 0.0 }
-    }
-
-    /// Work over the step ending at `time` and at the current unknowns: `Σ Δu · f_ext` of the
-    /// loads at the end of the step plus `Σ Δu_c s_c` of the reactions of the prescribed dofs.
-    fn step_work(&mut self, time: f64) -> f64 {
+    /// Kinetic energy of the free dofs at the start of a step of size `dt` ending at `time` and at
+    /// the current unknowns, its change over the step, and the work done on them (module docs).
+    fn step_energy(&mut self, time: f64, dt: f64) -> StepEnergy {
         let dim = self.dim();
         let per = dim + 1;
-        // The load part of the residual, `−f_ext`, as the assembly adds it.
-        let mut loads = vec![0.0; self.unknowns.len()];
-        self.add_body_force(time, &mut loads);
-        let g = self.gravity(time);
-        for (node, m) in self.lumped_mass().iter().enumerate() {
+        let mass = self.lumped_mass();
+        let kinematics = self.end_of_step_kinematics(dt);
+        let loads = self.external_forces(time, &mass);
+        let system = self.system.as_ref().expect("system built");
+        let (mut start, mut end, mut work) = (0.0, 0.0, 0.0);
+        for (node, m) in mass.iter().enumerate() {
             for i in 0..dim {
-                loads[node * per + i] -= m * g[i];
+                let (k, d) = (node * dim + i, node * per + i);
+                work += self.unknowns[d] * loads[d];
+                if system.prescribed[d] {
+                    work += self.unknowns[d] * (self.support_forces[d] - m * kinematics.inertia[k]);
+                } else {
+                    start += 0.5 * m * self.velocity[k] * self.velocity[k];
+                    end += 0.5 * m * kinematics.velocity[k] * kinematics.velocity[k];
+                }
+            }
+        }
+        StepEnergy { start, gain: end - start, work }
+    }
+
+    /// The loads `f_ext` at every dof at `time` (gravity on the lumped `mass`, the body force, the
+    /// surface loads at the current unknowns), from the terms the assembly adds to the residual.
+    fn external_forces(&mut self, time: f64, mass: &[f64]) -> Vec<f64> {
+        let dim = self.dim();
+        let per = dim + 1;
+        let mut residual = vec![0.0; self.unknowns.len()];
+        self.add_body_force(time, &mut residual);
+        let g = self.gravity(time);
+        for (node, m) in mass.iter().enumerate() {
+            for i in 0..dim {
+                residual[node * per + i] -= m * g[i];
             }
         }
         let mut system = self.system.take().expect("system built");
-        self.add_surface_loads(time, &mut loads, &mut system, false);
-        let prescribed = |d: usize| system.prescribed[d];
-        let work = (0..self.unknowns.len())
-            .filter(|&d| !system.dofs.is_pressure(d))
-            .map(|d| {
-                let reaction = if prescribed(d) { self.support_forces[d] } else { 0.0 };
-                self.unknowns[d] * (reaction - loads[d])
-            })
-            .sum();
+        self.add_surface_loads(time, &mut residual, &mut system, false);
         self.system = Some(system);
-        work
+        residual.iter().map(|r| -r).collect()
     }
 }
 
@@ -175,7 +182,7 @@ mod tests {
         let balance = |kinetic_gain: f64, work: f64| EnergyBalance { initial_kinetic: 0.0, kinetic_gain, work };
         let floor = 1e-9;
         assert!(!energy_created(&balance(2.0 * 3.0, 3.0), floor), "K = 2 W");
-        assert!(energy_created(&balance(2.0 * 3.0 * (1.0 + 1e-12), 3.0), floor), "K just above 2 W");
+        assert!(energy_created(&balance(2.0 * 3.0 + 2e-9, 3.0), floor), "K above 2 W + floor");
         assert!(!energy_created(&balance(0.5e-9, 0.0), floor), "round-off at rest");
         assert!(energy_created(&balance(2e-9, 0.0), floor), "above the floor without supply");
         assert!(energy_created(&balance(1.0, -3.0), floor), "braking supplies nothing");

@@ -59,6 +59,17 @@ pub enum NewtonFailure {
     },
 }
 
+impl NewtonFailure {
+    /// Whether a shorter step may succeed where this attempt failed. Not after an energy growth:
+    /// the energy created by the earlier steps stays in the balance, and a shorter step that
+    /// gains less of it only hands the rest to the next step (measured on the amplifying block of
+    /// tests/tests/energy_bound.rs: with cuts the step crawled from 1e-2 s to 1e-8 s in four
+    /// steps).
+    pub(crate) fn is_cuttable(&self) -> bool {
+        !matches!(self, Self::EnergyGrowth { .. })
+    }
+}
+
 impl std::fmt::Display for NewtonFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

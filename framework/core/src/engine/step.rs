@@ -115,14 +115,12 @@ impl StepFailureKind {
 }
 
 /// The attempt failure that names a failed step: the first process error, else the first
-/// linear-solver error, else the first energy growth (the diagnosis is then not a mechanical
-/// one, whatever the other attempts did: a blown-up state also inverts cells at smaller steps),
-/// else the last failure.
+/// linear-solver error (the diagnosis is then not a mechanical one, whatever the other attempts
+/// did), else the last failure (an energy growth is always the last: it is not cut).
 fn decisive(failures: &[NewtonFailure]) -> &NewtonFailure {
     let first_of = |kind| failures.iter().find(|f| StepFailureKind::of(f) == kind);
     first_of(StepFailureKind::Process)
         .or_else(|| first_of(StepFailureKind::LinearSolver))
-        .or_else(|| first_of(StepFailureKind::EnergyGrowth))
         .unwrap_or_else(|| failures.last().expect("a failed step has attempts"))
 }
 
@@ -311,9 +309,10 @@ impl Simulation {
                 Err(failure) => {
                     self.plugins.integrator.reject();
                     attempts.push((h, failure.to_string()));
+                    let cuttable = failure.is_cuttable();
                     failures.push(failure);
                     let next = h * self.settings.cut_factor;
-                    if attempts.len() > self.settings.max_cuts || !self.settings.may_cut_to(next) {
+                    if !cuttable || attempts.len() > self.settings.max_cuts || !self.settings.may_cut_to(next) {
                         let decisive = decisive(&failures);
                         let (kind, advice) = (StepFailureKind::of(decisive), advice_for(decisive));
                         let mut failure =
@@ -526,7 +525,7 @@ fn advice_for(failure: &NewtonFailure) -> String {
             "the effective matrix is singular: check that the Dirichlet conditions remove every rigid-body motion (quasi-static runs need them)".into()
         }
         NewtonFailure::EnergyGrowth { .. } => {
-            "the motion gained kinetic energy that no load supplied: the velocities blew up (grid-scale noise that neither the material nor the integrator damps, amplified as the step is cut); more numerical damping (`time.parameters.alpha` towards -1/3) or a finer mesh, see docs/robustness.md".into()
+            "the motion gained kinetic energy that no load supplied, which a shorter step cannot take back (not retried): the velocities blew up, e.g. grid-scale noise that neither the material nor the integrator damps; more numerical damping (`time.parameters.alpha` towards -1/3) or a finer mesh, see docs/robustness.md".into()
         }
         NewtonFailure::IterationCap { .. } | NewtonFailure::Diverged { .. } | NewtonFailure::NotFinite => {
             "Newton does not converge even at small steps: a limit point (buckling/collapse) or an inconsistent tangent in a plugin; try `strata check` and smaller `time.dt`".into()
