@@ -5,8 +5,9 @@
 //! (`structure_failure`).
 
 /// A numerical failure or a run that stopped: a set-up error, a process (script) error, a
-/// linear-solver error, no convergence without evidence of a limit point, output that could not
-/// be written (`summary.json`: `status = "failed"`).
+/// linear-solver error, kinetic energy the loads did not supply (a blown-up state,
+/// framework/core/src/engine/energy.rs), no convergence without evidence of a limit point, output
+/// that could not be written (`summary.json`: `status = "failed"`).
 pub const RUN_STOPPED: u8 = 1;
 
 /// Invalid input: a scene, script, mesh, table or material file that does not parse or

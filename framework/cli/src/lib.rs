@@ -16,9 +16,10 @@
 //! ```
 //!
 //! Exit status ([`exit`]): 0 success (a physical failure of a printed structure is a result), 1 a
-//! numerical failure or a run that stopped (set-up, process, linear-solver error, no convergence
-//! without evidence of a limit point, output failure), 2 invalid input, 130 interrupted (Ctrl-C or
-//! SIGTERM: checkpoint and `summary.json` written, resumable).
+//! numerical failure or a run that stopped (set-up, process, linear-solver error, kinetic energy
+//! the loads did not supply, no convergence without evidence of a limit point, output failure), 2
+//! invalid input, 130 interrupted (Ctrl-C or SIGTERM: checkpoint and `summary.json` written,
+//! resumable).
 
 mod commands;
 pub mod exit;

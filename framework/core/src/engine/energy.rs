@@ -21,9 +21,9 @@
 //! equations of motion determine: `ΔK = ½ Σ_free m (v_{n+1}² − v_n²)` with the step's lumped mass
 //! `m`, and `W = Σ Δu · f_ext + Σ_c Δu_c (s_c − m_c a_int,c)` with the loads `f_ext` (gravity, body
 //! force, surface loads) at the end of the step and, at the prescribed dofs `c` (Dirichlet
-//! conditions, contact, inlet), the force `s_c − m_c a_int,c = f_int,c − f_ext,c` the material
-//! exerts on the support: the reaction of the last residual ([`Simulation::support_forces`])
-//! without the support node's own inertia. A prescribed node's velocity is the integrator's update
+//! conditions, contact, inlet), the force the support exerts on the material,
+//! `s_c − m_c a_int,c = f_int,c − f_ext,c`: the reaction of the last residual
+//! ([`Simulation::support_forces`]) without the support node's own inertia. A prescribed node's velocity is the integrator's update
 //! of a motion it did not solve for and rings about the prescribed one (engine/contact.rs);
 //! counted, it put the kinetic energy of an impulsively pushed block at 1.25 times the work
 //! (tests/tests/energy_bound.rs). Under gravity the work `m g · Δu` is exact; the end-of-step
@@ -77,14 +77,15 @@ impl EnergyBalance {
 }
 
 /// Largest ratio of the kinetic energy to the energy supplied, `K_0 + Σ ΔK ≤ 2 (K_0 + W)`.
-/// Physically the ratio is at most 1 (module docs). Measured on the suite's dynamic runs:
-/// 0.998 on the no-slip dam break (`tests/data/dam_break_no_slip`), the first step of a body
-/// starting from rest under gravity is `2 (½ − α)² / (1 − α)³` (0.58 at α = −0.3): the first
-/// acceleration starts from `a_0 = 0`. The factor 2 leaves the end-of-step work of moving
-/// supports its first-order error and the remeshes their small change of stored energy; a state
-/// above it has been given as much energy again as the loads supplied, which no discretisation
-/// error of a run that resolves its motion does. The blown-up α = −0.1 dam break crosses it at
-/// t = 0.1593 s and reaches 1e7 before its cells invert (docs/robustness.md).
+/// Physically the ratio is at most 1 (module docs); the discrete one exceeds 1 by the first-order
+/// error of the end-of-step work of moving supports and the stored energy the remeshes change.
+/// Measured largest ratios: 0.9984 on the no-slip dam break at α = −0.3, 0.9996 and 0.9998 on
+/// the frictionless one at `a/10` and `a/20`, 1.0007 on the no-slip one at α = −0.1 before its tip blows up
+/// (tests/tests/dam_break.rs), 0.97 on a block pushed impulsively by a support
+/// (tests/tests/energy_bound.rs). A state above twice the supply has been given as much energy
+/// again as the loads supplied, which no discretisation error of a run that resolves its motion
+/// does; the blown-up α = −0.1 dam break passes 1.03, 1.08, 1.40, 1.95 and 3.0 within 2 ms, and
+/// without the bound its kinetic energy reached 1.6e8 J/m (docs/robustness.md).
 const KINETIC_ENERGY_FACTOR: f64 = 2.0;
 
 /// Whether `balance` breaks the bound [`KINETIC_ENERGY_FACTOR`], with `floor` the energy below
