@@ -360,7 +360,7 @@ fn no_slip_dam_break_front_follows_martin_and_moyce() {
 /// s, 7.2 J/m against 2.3 J/m, about 40 s in release): `cargo test --release -p strata-tests --test
 /// dam_break alpha -- --ignored --nocapture`.
 #[test]
-#[ignore = "about a minute in release: cargo test --release -p strata-tests --test dam_break alpha -- --ignored --nocapture"]
+#[ignore = "about 40 s in release: cargo test --release -p strata-tests --test dam_break alpha -- --ignored --nocapture"]
 fn no_slip_dam_break_at_alpha_minus_0_1_ends_as_energy_growth() {
     use strata::engine::{RunError, StepFailureKind, run};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/dam_break_no_slip/scene.toml");

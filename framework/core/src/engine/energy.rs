@@ -91,8 +91,9 @@ const KINETIC_ENERGY_FACTOR: f64 = 2.0;
 /// Whether `balance` breaks the bound [`KINETIC_ENERGY_FACTOR`], with `floor` the energy below
 /// which kinetic energy is round-off (a body at rest without loads supplies nothing).
 fn energy_created(balance: &EnergyBalance, floor: f64) -> bool {
-    // `!(≤)`: a kinetic energy that is NaN breaks it too.
-    !(balance.kinetic() <= KINETIC_ENERGY_FACTOR * balance.supplied().max(0.0) + floor)
+    let bound = KINETIC_ENERGY_FACTOR * balance.supplied().max(0.0) + floor;
+    // A kinetic energy that is NaN breaks it too.
+    balance.kinetic().is_nan() || balance.kinetic() > bound
 }
 
 impl Simulation {
