@@ -357,7 +357,7 @@ fn no_slip_dam_break_front_follows_martin_and_moyce() {
 /// the fastest particle 2300 m/s, the stress-free area 80 times the initial one, until cells
 /// inverted at every step size at t = 0.16064 s. Now the run stops as a numerical failure of kind
 /// `EnergyGrowth` where the kinetic energy passes twice the work of gravity (measured: t = 0.15927
-/// s, 7.2 J/m against 2.3 J/m, about 40 s in release): `cargo test --release -p strata-tests --test
+/// s, 7.2 J/m against 2.4 J/m, about 40 s in release): `cargo test --release -p strata-tests --test
 /// dam_break alpha -- --ignored --nocapture`.
 #[test]
 #[ignore = "about 40 s in release: cargo test --release -p strata-tests --test dam_break alpha -- --ignored --nocapture"]
