@@ -9,6 +9,7 @@ mod buckling_mode;
 mod checkpoint;
 mod condensation;
 mod contact;
+mod energy;
 mod failure;
 mod gather;
 mod inlet;
@@ -31,6 +32,7 @@ pub use balance::MeasureBalance;
 pub use bodies::{PfemBody, surface_set_name};
 pub use buckling_mode::BucklingMode;
 pub use checkpoint::{BlockState, LoadState, SimulationState};
+pub use energy::EnergyBalance;
 pub use failure::{
     EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, RATE_GROWTH, RATE_HISTORY, StructureState,
 };

@@ -136,6 +136,8 @@ pub struct Simulation {
     pub(crate) block_body: Vec<usize>,
     /// Domain measure bookkeeping (inlet, remeshing).
     pub measure_balance: super::balance::MeasureBalance,
+    /// Kinetic energy and work over the accepted steps (dynamic runs, engine/energy.rs).
+    pub(crate) energy: super::energy::EnergyBalance,
     /// What the structure monitor measured at the last accepted step (activation runs).
     pub structure: super::failure::StructureState,
 }
@@ -237,6 +239,7 @@ impl Simulation {
             inlet_advance: 0.0,
             block_body: Vec::new(),
             measure_balance: Default::default(),
+            energy: Default::default(),
             model,
             plugins,
             settings,

@@ -1,7 +1,7 @@
 //! One time step: activate (`activation.rs`) → start a layer (`layers.rs`) → extrude (`inlet.rs`) → remesh if due
 //! (`remesh.rs`) → detect contact (`contact.rs`) → tying constraint → geometry and pattern →
-//! predict → Newton → (re-solve while nodes went through an obstacle) → commit, or cut the step
-//! and retry from predict.
+//! predict → Newton → (re-solve while nodes went through an obstacle) → energy bound
+//! (`energy.rs`) → commit, or cut the step and retry from predict.
 
 use super::assemble::StepContext;
 use super::condensation::Condensation;
@@ -68,9 +68,10 @@ pub struct CutRecord {
 }
 
 /// What kind of failure ended a step: the step could not be set up, a process function failed,
-/// the linear solver failed, or no attempt found an equilibrium. Only the last can be a limit
-/// point of a printed structure, and only with [`LimitPointEvidence`]; the others are numerical
-/// failures whatever the run.
+/// the linear solver failed, an attempt converged to a state with energy the loads did not
+/// supply, or no attempt found an equilibrium. Only the last can be a limit point of a printed
+/// structure, and only with [`LimitPointEvidence`]; the others are numerical failures whatever
+/// the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepFailureKind {
     /// Activation, extrusion, remeshing, contact detection, the tying constraint, the geometry,
@@ -81,6 +82,9 @@ pub enum StepFailureKind {
     Process,
     /// The linear solver failed (singular matrix, factorization error) in an attempt.
     LinearSolver,
+    /// An attempt converged, but to more kinetic energy than the bound of engine/energy.rs
+    /// allows (twice the energy supplied): the state has blown up.
+    EnergyGrowth,
     /// Every attempt failed without a solver or process error: cells inverted, the material
     /// failed, Newton diverged or reached its cap, or the accepted step collapsed.
     NoEquilibrium,
@@ -93,6 +97,7 @@ impl StepFailureKind {
             Self::SetUp => "set-up error",
             Self::Process => "process (script) error",
             Self::LinearSolver => "linear-solver error",
+            Self::EnergyGrowth => "kinetic energy the loads did not supply",
             Self::NoEquilibrium => "no convergence",
         }
     }
@@ -102,6 +107,7 @@ impl StepFailureKind {
         match failure {
             NewtonFailure::Process(_) => Self::Process,
             NewtonFailure::LinearSolver(_) => Self::LinearSolver,
+            NewtonFailure::EnergyGrowth { .. } => Self::EnergyGrowth,
             NewtonFailure::Evaluation(_)
             | NewtonFailure::NotFinite
             | NewtonFailure::Diverged { .. }
@@ -112,7 +118,7 @@ impl StepFailureKind {
 
 /// The attempt failure that names a failed step: the first process error, else the first
 /// linear-solver error (the diagnosis is then not a mechanical one, whatever the other attempts
-/// did), else the last failure.
+/// did), else the last failure (an energy growth is always the last: it is not cut).
 fn decisive(failures: &[NewtonFailure]) -> &NewtonFailure {
     let first_of = |kind| failures.iter().find(|f| StepFailureKind::of(f) == kind);
     first_of(StepFailureKind::Process)
@@ -285,6 +291,9 @@ impl Simulation {
                     )));
                 }
             }
+            // The converged state of the last contact pass must also be one the loads supplied
+            // the energy of (engine/energy.rs).
+            let mut outcome = outcome.and_then(|iterations| Ok((iterations, self.check_energy(self.time + h, h)?)));
             let mut factorized = self.plugins.linear_solver.stats().numeric_factorizations > factorizations;
             if outcome.is_ok() && !factorized && self.checks_stability() {
                 // Accepted without a solve (the predictor was exact): the monitor needs the
@@ -295,7 +304,8 @@ impl Simulation {
                 }
             }
             match outcome {
-                Ok(iterations) => {
+                Ok((iterations, energy)) => {
+                    self.record_energy(energy);
                     let start = self.time;
                     self.commit(h);
                     self.settle_contacts(start, h).map_err(|e| setup_failure(self.time, h, "settling contact", e))?;
@@ -319,9 +329,10 @@ impl Simulation {
                 Err(failure) => {
                     self.plugins.integrator.reject();
                     attempts.push((h, failure.to_string()));
+                    let cuttable = failure.is_cuttable();
                     failures.push(failure);
                     let next = h * self.settings.cut_factor;
-                    if attempts.len() > self.settings.max_cuts || !self.settings.may_cut_to(next) {
+                    if !cuttable || attempts.len() > self.settings.max_cuts || !self.settings.may_cut_to(next) {
                         let decisive = decisive(&failures);
                         let (kind, advice) = (StepFailureKind::of(decisive), advice_for(decisive));
                         let mut failure =
@@ -503,11 +514,10 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         let n = self.model.mesh.n_nodes();
-        let du: Vec<f64> = (0..n * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect();
-        let (mut v, mut a, mut a_int) = (vec![0.0; n * dim], vec![0.0; n * dim], vec![0.0; n * dim]);
-        self.plugins.integrator.correct(h, &du, &self.velocity, &self.acceleration, &mut v, &mut a, &mut a_int);
-        self.velocity = v;
-        self.acceleration = a;
+        let du = self.displacement_increments();
+        let kinematics = self.end_of_step_kinematics(h);
+        self.velocity = kinematics.velocity;
+        self.acceleration = kinematics.acceleration;
         for node in 0..n {
             let mut d = Vector3::zeros();
             for i in 0..dim {
@@ -541,6 +551,9 @@ fn advice_for(failure: &NewtonFailure) -> String {
         }
         NewtonFailure::LinearSolver(_) => {
             "the effective matrix is singular: check that the Dirichlet conditions remove every rigid-body motion (quasi-static runs need them)".into()
+        }
+        NewtonFailure::EnergyGrowth { .. } => {
+            "the motion gained kinetic energy that no load supplied, which a shorter step cannot take back (not retried): the velocities blew up, e.g. grid-scale noise that neither the material nor the integrator damps; more numerical damping (`time.parameters.alpha` towards -1/3) or a finer mesh, see docs/robustness.md".into()
         }
         NewtonFailure::IterationCap { .. } | NewtonFailure::Diverged { .. } | NewtonFailure::NotFinite => {
             "Newton does not converge even at small steps: a limit point (buckling/collapse) or an inconsistent tangent in a plugin; try `strata check` and smaller `time.dt`".into()
