@@ -138,6 +138,19 @@ const CASES: &[Case] = &[
     scene("scene_zero_dt.toml", "scene_zero_dt.toml", "`time.dt` = 0", "must be in (0, time.end = 1]"),
     // Negative time step.
     scene("scene_negative_dt.toml", "scene_negative_dt.toml", "`time.dt` = -0.5", "must be in (0, time.end = 1]"),
+    // Output instants out of order, and after the end of the run.
+    scene(
+        "scene_output_at_decreasing.toml",
+        "scene_output_at_decreasing.toml",
+        "`output.at[1]` = 0.4",
+        "must be later than `output.at[0]` = 0.6",
+    ),
+    scene(
+        "scene_output_at_beyond_end.toml",
+        "scene_output_at_beyond_end.toml",
+        "`output.at[0]` = 1.5",
+        "must be in (0, time.end = 1]",
+    ),
     // Non-finite mesh origin (was accepted by `check`, and `run` failed on a NaN cell).
     scene("scene_nan_origin.toml", "scene_nan_origin.toml", "`mesh.origin`", "every coordinate must be finite"),
     // The 2D remesher on a 3D mesh (passed `check` and failed at step 2 with status 1).

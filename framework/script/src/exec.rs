@@ -84,6 +84,9 @@ impl Observer for StudyObserver {
     fn started(&mut self, sim: &Simulation) -> Result<(), String> {
         self.writer.started(sim)
     }
+    fn next_instant(&self, time: f64) -> Option<f64> {
+        self.writer.next_instant(time)
+    }
     fn step_done(&mut self, sim: &Simulation, report: &StepReport) -> Result<(), String> {
         self.writer.step_done(sim, report)
     }
@@ -121,7 +124,8 @@ fn execute(
     load_libraries(&scene.libraries, &file, &scene_dir, &mut registry).map_err(|e| Stopped::Failed(e.to_string()))?;
     let built = build(&scene, &file, &scene_dir, &registry).map_err(|e| Stopped::Failed(e.to_string()))?;
     let writer = RunWriter::new(dir, built.output_every, built.probes, built.effects, built.plugin_names)
-        .with_source(&file, &spec.overrides);
+        .with_source(&file, &spec.overrides)
+        .with_instants(&built.output_at);
     let mut observer = StudyObserver { writer, stop };
     let control = built.control;
     let mut sim = Simulation::new(built.model, built.plugins, built.settings)

@@ -27,6 +27,9 @@ impl Observer for CliObserver {
     fn started(&mut self, sim: &Simulation) -> Result<(), String> {
         self.writer.started(sim)
     }
+    fn next_instant(&self, time: f64) -> Option<f64> {
+        self.writer.next_instant(time)
+    }
     fn step_done(&mut self, sim: &Simulation, report: &StepReport) -> Result<(), String> {
         self.progress.step(sim, report);
         self.writer.step_done(sim, report)
@@ -110,7 +113,8 @@ pub fn run(
         .map_err(|e| invalid(format!("{}: {e}", path.display())))?;
     let mut writer =
         RunWriter::new(&dir, built.output_every, built.probes.clone(), built.effects, built.plugin_names.clone())
-            .with_source(&path.display().to_string(), overrides);
+            .with_source(&path.display().to_string(), overrides)
+            .with_instants(&built.output_at);
     let mut step_size = None;
     if resume.is_some() {
         let loaded = load_latest_checkpoint(&dir.join("checkpoints")).map_err(invalid)?;

@@ -11,9 +11,9 @@
 //! activation time.
 
 use super::simulation::Simulation;
+use super::transfer::MeshChange;
 use crate::mesh::{FacetSet, Mesh};
 use crate::model::Activation;
-use crate::plugin::{RemeshReport, Remeshed};
 use nalgebra::Vector3;
 use std::collections::HashSet;
 
@@ -229,20 +229,7 @@ impl Simulation {
         self.measure_balance.created_mass += added;
         let n_cells = mesh.n_cells();
         let fresh_time: Vec<f64> = (0..n_cells).map(|c| state.time(c)).collect();
-        let remeshed = Remeshed {
-            node_source: (0..mesh.n_nodes()).map(Some).collect(),
-            node_parents: vec![Vec::new(); mesh.n_nodes()],
-            cell_source: (0..n_cells).map(|c| (c < n_old).then_some(c)).collect(),
-            // Not a remesh: nothing is reported (the active measure grows by the new cells).
-            report: RemeshReport {
-                min_quality: f64::NAN,
-                mean_quality: f64::NAN,
-                measure_before: f64::NAN,
-                measure_after: f64::NAN,
-            },
-            mesh,
-        };
-        self.apply_remesh(remeshed, Some(&fresh_time))?;
+        self.transfer_state(MeshChange::same_nodes(mesh, n_old), Some(&fresh_time))?;
         self.counters.activated_cells += due.len();
         Ok(due.len())
     }
@@ -271,19 +258,7 @@ impl Simulation {
         self.measure_balance.created -= removed_measure;
         self.measure_balance.created_mass -= removed_measure;
         let n_cells = mesh.n_cells();
-        let kept = Remeshed {
-            node_source: (0..mesh.n_nodes()).map(Some).collect(),
-            node_parents: vec![Vec::new(); mesh.n_nodes()],
-            cell_source: (0..n_cells).map(Some).collect(),
-            report: RemeshReport {
-                min_quality: f64::NAN,
-                mean_quality: f64::NAN,
-                measure_before: f64::NAN,
-                measure_after: f64::NAN,
-            },
-            mesh,
-        };
-        self.apply_remesh(kept, None)?;
+        self.transfer_state(MeshChange::same_nodes(mesh, n_cells), None)?;
         self.counters.activated_cells -= removed;
         Ok(removed)
     }

@@ -96,8 +96,8 @@ impl Simulation {
     /// its patch nodes, with its cell or smoothed gradients).
     pub(crate) fn incremental_deformation_gradient(&self, k: usize) -> Matrix3<f64> {
         let per = self.dim() + 1;
-        let gradients = &self.geometry[k].gradients_n;
-        self.deformation_gradient_of(self.points.nodes(k), gradients, per)
+        let gradients = &self.material.geometry[k].gradients_n;
+        self.deformation_gradient_of(self.material.points.nodes(k), gradients, per)
     }
 
     fn deformation_gradient_of(&self, nodes: &[usize], gradients: &[Vector3<f64>], per: usize) -> Matrix3<f64> {
@@ -106,7 +106,7 @@ impl Simulation {
         for (a, &n) in nodes.iter().enumerate() {
             let g = gradients[a];
             for i in 0..dim {
-                let du = self.unknowns[n * per + i];
+                let du = self.attempt.unknowns[n * per + i];
                 for j in 0..dim {
                     f[(i, j)] += du * g[j];
                 }
@@ -122,9 +122,10 @@ impl Simulation {
         let mesh = &self.model.mesh;
         let per = self.dim() + 1;
         // Empty with one point per cell: that check is the stress points' own.
-        let det_f = |c: usize| self.deformation_gradient_of(mesh.cell(c), &self.cell_gradients[c], per).determinant();
+        let det_f =
+            |c: usize| self.deformation_gradient_of(mesh.cell(c), &self.material.cell_gradients[c], per).determinant();
         // The lowest inverted cell, whatever the number of threads.
-        match (0..self.cell_gradients.len()).into_par_iter().find_first(|&c| inverted(det_f(c))) {
+        match (0..self.material.cell_gradients.len()).into_par_iter().find_first(|&c| inverted(det_f(c))) {
             Some(c) => Err(EvaluationFailure::InvertedCell { cell: c, det_f: det_f(c), at: self.cell_centroid(c) }),
             None => Ok(()),
         }
@@ -142,9 +143,9 @@ impl Simulation {
         let start = Instant::now();
         let time_n = ctx.time - ctx.dt;
         self.check_cells()?;
-        for b in 0..self.blocks.len() {
-            let points = &self.block_points[b];
-            self.inputs[b] = points
+        for b in 0..self.material.blocks.len() {
+            let points = &self.material.block_points[b];
+            self.material.inputs[b] = points
                 .par_iter()
                 .map(|&k| {
                     let deposited = self.deposition_time[k];
@@ -157,24 +158,24 @@ impl Simulation {
                 })
                 .collect();
             // The lowest inverted point of the block, whatever the number of threads.
-            let det_f = |i: usize| self.inputs[b][i].incremental_deformation_gradient.determinant();
+            let det_f = |i: usize| self.material.inputs[b][i].incremental_deformation_gradient.determinant();
             if let Some(i) = (0..points.len()).into_par_iter().find_first(|&i| inverted(det_f(i))) {
-                let cell = self.points.parts(points[i])[0].cell;
+                let cell = self.material.points.parts(points[i])[0].cell;
                 return Err(EvaluationFailure::InvertedCell { cell, det_f: det_f(i), at: self.cell_centroid(cell) });
             }
-            self.blocks[b].update_all(&self.inputs[b], want_tangent, &mut self.responses[b]).map_err(|(i, e)| {
-                EvaluationFailure::Material {
-                    cell: self.points.parts(self.block_points[b][i])[0].cell,
+            self.material.blocks[b]
+                .update_all(&self.material.inputs[b], want_tangent, &mut self.material.responses[b])
+                .map_err(|(i, e)| EvaluationFailure::Material {
+                    cell: self.material.points.parts(self.material.block_points[b][i])[0].cell,
                     reason: e.reason,
-                }
-            })?;
+                })?;
         }
         self.phase_times.add(Phase::StressUpdate, start);
         Ok(())
     }
 
     /// Residual `R = f_int + M a_int - f_ext` at every global dof and, with `want_tangent`, the
-    /// effective matrix on the free equations (into `self.system.values`).
+    /// effective matrix on the free equations (into `self.attempt.system.values`).
     ///
     /// With `pending` (prescribed increments `δ_c` not yet applied, per global dof, zero at free
     /// dofs) the free rows also receive `K_fc δ_c`: the residual linearised to the prescribed
@@ -191,16 +192,16 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         residual.iter_mut().for_each(|r| *r = 0.0);
-        let mut system = self.system.take().expect("linear system built before assembly");
+        let mut system = self.attempt.system.take().expect("linear system built before assembly");
         if want_tangent {
             system.values.iter_mut().for_each(|v| *v = 0.0);
         }
         let stabilize = self.model.formulation.pressure_stabilization;
         let pressure_law = self.pressure_law();
-        let n_points = self.points.len();
+        let n_points = self.material.points.len();
         let stride = system.local_stride.max(1);
         let batch = (MATRIX_BATCH_ENTRIES / stride).clamp(1, n_points.max(1));
-        let mut scratch = std::mem::take(&mut self.assembly);
+        let mut scratch = std::mem::take(&mut self.attempt.assembly);
         grow(&mut scratch.residuals, batch * MAX_POINT_DOFS);
         if want_tangent {
             grow(&mut scratch.matrices, batch * stride);
@@ -211,20 +212,20 @@ impl Simulation {
             let this = &*self;
             let kernel = |(i, (res, mat)): (usize, (&mut [f64], Option<&mut [f64]>))| {
                 let k = first + i;
-                let b = this.points.block[k];
-                let slot = this.point_slot[k];
-                let response = &this.responses[b][slot];
-                let f = this.inputs[b][slot].incremental_deformation_gradient;
+                let b = this.material.points.block[k];
+                let slot = this.material.slots[k];
+                let response = &this.material.responses[b][slot];
+                let f = this.material.inputs[b][slot].incremental_deformation_gradient;
                 let det_f = f.determinant();
                 let f_inv_t = f.try_inverse().expect("the stress update rejects det f <= 0").transpose();
-                let geometry = &this.geometry[k];
-                let nodes = this.points.nodes(k);
+                let geometry = &this.material.geometry[k];
+                let nodes = this.material.points.nodes(k);
                 let mut gradients = [Vector3::zeros(); MAX_PATCH_NODES];
                 let mut pressure = [0.0; MAX_PATCH_NODES];
                 let mut pressure_n = [0.0; MAX_PATCH_NODES];
                 for (a, &n) in nodes.iter().enumerate() {
                     gradients[a] = f_inv_t * geometry.gradients_n[a];
-                    pressure[a] = this.unknowns[n * per + dim];
+                    pressure[a] = this.attempt.unknowns[n * per + dim];
                     pressure_n[a] = this.pressure[n];
                 }
                 let state = PointState {
@@ -250,7 +251,7 @@ impl Simulation {
                 res_chunks.enumerate().for_each(|(i, r)| kernel((i, (r, None))));
             }
             for i in 0..count {
-                let nodes = self.points.nodes(first + i);
+                let nodes = self.material.points.nodes(first + i);
                 let n_local = nodes.len() * per;
                 let res = &scratch.residuals[i * MAX_POINT_DOFS..][..n_local];
                 for (a, &n) in nodes.iter().enumerate() {
@@ -279,15 +280,15 @@ impl Simulation {
                 system.gather.add_batch(&mut system.values, &mut scratch.cursor, points, &scratch.matrices, stride);
             }
         }
-        self.assembly = scratch;
+        self.attempt.assembly = scratch;
         self.phase_times.add(Phase::Assemble, start);
         let start = Instant::now();
         self.add_body_and_inertia_forces(ctx, residual, &mut system, want_tangent);
         self.add_surface_loads(ctx.time, residual, &mut system, want_tangent);
         self.phase_times.add(Phase::Loads, start);
         let start = Instant::now();
-        if let Some(cond) = &self.condensation {
-            self.interface_forces = cond
+        if let Some(cond) = &self.attempt.condensation {
+            self.reactions.interface = cond
                 .constraints
                 .interface
                 .iter()
@@ -301,23 +302,23 @@ impl Simulation {
                 .collect();
             cond.condense_residual(residual);
         }
-        self.system = Some(system);
+        self.attempt.system = Some(system);
         self.phase_times.add(Phase::Assemble, start);
     }
 
     /// Lumped (row-sum) mass per node, `m_a = Σ_k ρ_0 ∫_k N_a dV_0 = Σ_k ρ_0 V_0,k w_k,a` over the
     /// stress points (for one point per cell: `Σ_cells ρ_0 V_0 / (d+1)`).
     pub fn lumped_mass(&self) -> Vec<f64> {
-        self.lumped_integral(|k| self.blocks[self.points.block[k]].density())
+        self.lumped_integral(|k| self.material.blocks[self.material.points.block[k]].density())
     }
 
     /// `Σ_k c_k V_0,k w_k,a` per node `a`: the row-sum lumped integral of a coefficient that is
     /// constant per stress point.
     pub(crate) fn lumped_integral(&self, coefficient: impl Fn(usize) -> f64) -> Vec<f64> {
         let mut out = vec![0.0; self.model.mesh.n_nodes()];
-        for (k, g) in self.geometry.iter().enumerate() {
+        for (k, g) in self.material.geometry.iter().enumerate() {
             let c = coefficient(k);
-            for (a, &n) in self.points.nodes(k).iter().enumerate() {
+            for (a, &n) in self.material.points.nodes(k).iter().enumerate() {
                 out[n] += c * g.reference_measure * g.pressure_weights[a];
             }
         }
@@ -347,7 +348,7 @@ impl Simulation {
                 let dof = node * per + i;
                 residual[dof] += mass[node] * (a_int[node * dim + i] - g[i]);
                 if inertia && want_tangent {
-                    system.add_diagonal(dof, ctx.mass_coefficient * mass[node], self.condensation.as_ref());
+                    system.add_diagonal(dof, ctx.mass_coefficient * mass[node], self.attempt.condensation.as_ref());
                 }
             }
         }
@@ -376,7 +377,7 @@ impl Simulation {
     pub(crate) fn displacement_increments(&self) -> Vec<f64> {
         let dim = self.dim();
         let per = dim + 1;
-        (0..self.model.mesh.n_nodes() * dim).map(|k| self.unknowns[(k / dim) * per + k % dim]).collect()
+        (0..self.model.mesh.n_nodes() * dim).map(|k| self.attempt.unknowns[(k / dim) * per + k % dim]).collect()
     }
 
     /// Velocity, acceleration and inertia acceleration at the end of a step of size `dt` that
@@ -476,7 +477,7 @@ impl Simulation {
             .map(|(n, x)| {
                 let mut y = *x;
                 for i in 0..dim {
-                    y[i] += self.unknowns[n * per + i];
+                    y[i] += self.attempt.unknowns[n * per + i];
                 }
                 y
             })

@@ -52,8 +52,8 @@ impl Simulation {
     /// current measure of point `k`, `J_k` its volume ratio): the mass divided by the reference
     /// density.
     pub fn stress_free_measure(&self) -> f64 {
-        (0..self.points.len())
-            .map(|k| super::projection::point_measure(&self.model.mesh, &self.points, k) / self.jacobian[k])
+        (0..self.material.points.len())
+            .map(|k| super::projection::point_measure(&self.model.mesh, &self.material.points, k) / self.jacobian[k])
             .sum()
     }
 
@@ -61,9 +61,10 @@ impl Simulation {
     /// its stress points; one entry for a mesh remeshed as one body, none without remeshing.
     pub fn body_stress_free_measures(&self) -> Vec<f64> {
         let mut out = vec![0.0; self.plugins.bodies.len()];
-        for k in 0..self.points.len() {
-            let body = self.block_body[self.points.block[k]];
-            out[body] += super::projection::point_measure(&self.model.mesh, &self.points, k) / self.jacobian[k];
+        for k in 0..self.material.points.len() {
+            let body = self.block_body[self.material.points.block[k]];
+            out[body] +=
+                super::projection::point_measure(&self.model.mesh, &self.material.points, k) / self.jacobian[k];
         }
         out
     }

@@ -44,7 +44,7 @@ impl Simulation {
     /// accepted step whose tangent lost stability). An error when the solver fails or there is
     /// no displacement unknown.
     pub(crate) fn buckling_mode(&mut self) -> Result<BucklingMode, String> {
-        let system = self.system.as_ref().ok_or("no linear system has been built")?;
+        let system = self.attempt.system.as_ref().ok_or("no linear system has been built")?;
         let dofs = &system.dofs;
         let displacement: Vec<usize> =
             (0..dofs.n_dofs()).filter_map(|d| if dofs.is_pressure(d) { None } else { dofs.equation[d] }).collect();
@@ -79,7 +79,7 @@ impl Simulation {
             x = next;
             iterations += 1;
         }
-        let condensation = self.condensation.as_ref();
+        let condensation = self.attempt.condensation.as_ref();
         let dim = self.model.mesh.dim;
         let value = |d: usize| match condensation {
             Some(c) => c.expand(d, dofs).iter().map(|&(e, w)| w * x[e]).sum(),

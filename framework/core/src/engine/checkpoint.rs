@@ -104,6 +104,7 @@ impl Simulation {
     /// block's law cannot save its states ([`crate::plugin::MaterialLaw::save_state`]).
     pub fn capture_state(&self) -> Result<SimulationState, String> {
         let materials = self
+            .material
             .blocks
             .iter()
             .map(|block| {
@@ -148,8 +149,8 @@ impl Simulation {
                 let b = &self.measure_balance;
                 vec![b.initial, b.extruded, b.created, b.remeshing, b.remeshing_mass, b.created_mass, b.cut, b.cut_mass]
             },
-            contacts: self.contacts.iter().flat_map(|c| [c.node, c.obstacle, c.axis, c.upper as usize]).collect(),
-            released: self.released.clone(),
+            contacts: self.contact.nodes.iter().flat_map(|c| [c.node, c.obstacle, c.axis, c.upper as usize]).collect(),
+            released: self.contact.released.clone(),
             cut_log: self.cut_log.clone(),
             failure: self.failure.clone(),
             structure: self.structure.clone(),
@@ -217,11 +218,13 @@ impl Simulation {
             body.remesher.resume(if cells { counters.remeshes } else { 0 });
         }
         self.model.mesh = mesh;
-        self.points = points;
+        self.material.points = points;
         self.rebuild_blocks(None)?;
         for (b, saved) in materials.iter().enumerate() {
             for (i, values) in saved.points.iter().enumerate() {
-                self.blocks[b].read_state(i, values).map_err(|e| format!("block `{}`: {e}", self.block_name(b)))?;
+                self.material.blocks[b]
+                    .read_state(i, values)
+                    .map_err(|e| format!("block `{}`: {e}", self.block_name(b)))?;
             }
         }
         self.time = time;
@@ -246,21 +249,20 @@ impl Simulation {
             cut: process.get(6).copied().unwrap_or(0.0),
             cut_mass: process.get(7).copied().unwrap_or(0.0),
         };
-        self.contacts = contacts
+        self.contact.nodes = contacts
             .chunks_exact(4)
             .map(|c| super::contact::Contact { node: c[0], obstacle: c[1], axis: c[2], upper: c[3] == 1 })
             .collect();
-        self.released = released;
+        self.contact.released = released;
         self.cut_log = cut_log;
         self.failure = failure;
         self.structure = structure;
         self.energy = energy;
-        self.geometry.clear();
-        self.system = None;
-        self.condensation = None;
-        self.interface_forces.clear();
-        self.unknowns.clear();
-        self.pending_dirichlet.clear();
+        self.material.geometry.clear();
+        self.attempt.system = None;
+        self.attempt.condensation = None;
+        self.reactions.interface.clear();
+        self.attempt.unknowns.clear();
         Ok(())
     }
 
@@ -283,7 +285,7 @@ impl Simulation {
             return Err(format!("the checkpoint's time {} is not a finite, non-negative number", state.time));
         }
         let n = mesh.n_nodes();
-        let points = StressPoints::new(mesh, self.points.kind);
+        let points = StressPoints::new(mesh, self.material.points.kind);
         let sizes = [
             ("initial positions", state.initial_positions.len(), n),
             ("displacements", state.displacement.len(), n),
@@ -294,7 +296,7 @@ impl Simulation {
             ("deposition times", state.deposition_time.len(), points.len()),
             ("Dirichlet conditions", state.dirichlet_nodes.len(), self.model.dirichlet.len()),
             ("surface loads", state.loads.len(), self.model.neumann.len()),
-            ("material blocks", state.materials.len(), self.blocks.len()),
+            ("material blocks", state.materials.len(), self.material.blocks.len()),
         ];
         for (what, found, expected) in sizes {
             if found != expected {
@@ -331,7 +333,7 @@ impl Simulation {
                 return Err(format!("surface load on `{set}`: the checkpoint's facets do not fit its mesh"));
             }
         }
-        let mut per_block = vec![0; self.blocks.len()];
+        let mut per_block = vec![0; self.material.blocks.len()];
         for &b in &points.block {
             per_block[b] += 1;
         }

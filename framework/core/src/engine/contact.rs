@@ -14,6 +14,32 @@ use super::simulation::Simulation;
 use crate::model::{ContactKind, RigidObstacle};
 use nalgebra::Vector3;
 
+/// Contact with the rigid obstacles: the contact set of the current step and what the last
+/// accepted step measured.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ContactState {
+    /// Nodes in contact in the current step.
+    pub nodes: Vec<Contact>,
+    /// Nodes released from contact at the last accepted step.
+    pub released: Vec<usize>,
+    /// Force of every obstacle on the material at the last accepted step.
+    pub forces: Vec<Vector3<f64>>,
+    /// Contact nodes of every obstacle at the last accepted step.
+    pub counts: Vec<usize>,
+}
+
+impl ContactState {
+    /// No contact, with `obstacles` obstacles.
+    pub fn new(obstacles: usize) -> Self {
+        Self {
+            nodes: Vec::new(),
+            released: Vec::new(),
+            forces: vec![Vector3::zeros(); obstacles],
+            counts: vec![0; obstacles],
+        }
+    }
+}
+
 /// A node in contact with a face of an obstacle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Contact {
@@ -91,7 +117,7 @@ impl Simulation {
         let touch = TOUCH * self.scales.length;
         let boxes: Vec<_> = obstacles.iter().map(|o| box_before(o, t)).collect::<Result<_, _>>()?;
         let used = self.used_nodes();
-        let mut contacts: Vec<Contact> = std::mem::take(&mut self.contacts);
+        let mut contacts: Vec<Contact> = std::mem::take(&mut self.contact.nodes);
         // A kept contact ends where the node has slid off its face (past the face's edges).
         let on_face = |c: &Contact| {
             let (lo, hi) = &boxes[c.obstacle];
@@ -110,7 +136,7 @@ impl Simulation {
         contacts.iter().for_each(|c| touching[c.node].push(c.obstacle));
         let inlet = self.inlet_row();
         let mut released = vec![false; n_nodes];
-        self.released.iter().filter(|&&n| n < n_nodes).for_each(|&n| released[n] = true);
+        self.contact.released.iter().filter(|&&n| n < n_nodes).for_each(|&n| released[n] = true);
         for (node, x) in self.model.mesh.nodes.iter().enumerate() {
             if !used[node] || inlet.contains(&node) {
                 continue;
@@ -133,7 +159,7 @@ impl Simulation {
                 }
             }
         }
-        self.contacts = contacts;
+        self.contact.nodes = contacts;
         Ok(())
     }
 
@@ -151,7 +177,7 @@ impl Simulation {
         let n_nodes = self.model.mesh.n_nodes();
         let mut taken = vec![[false; 3]; n_nodes];
         let mut touching = vec![Vec::new(); n_nodes];
-        for c in &self.contacts {
+        for c in &self.contact.nodes {
             taken[c.node][c.axis] = true;
             touching[c.node].push(c.obstacle);
         }
@@ -161,7 +187,7 @@ impl Simulation {
             let start = self.model.mesh.nodes[node];
             let mut x = start;
             for k in 0..dim {
-                x[k] += self.unknowns[node * per + k];
+                x[k] += self.attempt.unknowns[node * per + k];
             }
             for (o, (lo, hi)) in boxes.iter().enumerate() {
                 if touching[node].contains(&o) {
@@ -179,7 +205,7 @@ impl Simulation {
                     (axis, upper)
                 };
                 if !std::mem::replace(&mut taken[node][axis], true) {
-                    self.contacts.push(Contact { node, obstacle: o, axis, upper });
+                    self.contact.nodes.push(Contact { node, obstacle: o, axis, upper });
                     added += 1;
                 }
             }
@@ -193,7 +219,7 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         let mut out = Vec::new();
-        for c in &self.contacts {
+        for c in &self.contact.nodes {
             out.push((c.node * per + c.axis, *c));
             if self.model.process.obstacles[c.obstacle].contact == ContactKind::Sticking {
                 out.extend((0..dim).filter(|&k| k != c.axis).map(|k| (c.node * per + k, *c)));
@@ -208,7 +234,7 @@ impl Simulation {
     /// once at `t_n` and once at `t` (a scripted path costs two calls per attempt, not two per dof).
     pub(crate) fn contact_increments(&self, t: f64) -> Result<Vec<(usize, f64)>, String> {
         let obstacles = &self.model.process.obstacles;
-        if self.contacts.is_empty() {
+        if self.contact.nodes.is_empty() {
             return Ok(Vec::new());
         }
         let now: Vec<_> = obstacles.iter().map(|o| box_before(o, t)).collect::<Result<_, _>>()?;
@@ -263,18 +289,21 @@ impl Simulation {
         let mut forces = vec![Vector3::zeros(); n];
         let mut counts = vec![0; n];
         for (dof, c) in self.contact_dofs() {
-            if let Some(r) = self.support_forces.get(dof) {
+            if let Some(r) = self.reactions.supports.get(dof) {
                 forces[c.obstacle][dof % per] += r;
             }
         }
-        self.contacts.iter().for_each(|c| counts[c.obstacle] += 1);
-        let support = &self.support_forces;
-        let (kept, released): (Vec<Contact>, Vec<Contact>) =
-            self.contacts.iter().partition(|c| support.get(c.node * per + c.axis).is_none_or(|r| r * c.sign() >= 0.0));
-        self.contacts = kept;
-        self.released = released.iter().map(|c| c.node).collect();
-        self.obstacle_forces = forces;
-        self.obstacle_contacts = counts;
+        self.contact.nodes.iter().for_each(|c| counts[c.obstacle] += 1);
+        let support = &self.reactions.supports;
+        let (kept, released): (Vec<Contact>, Vec<Contact>) = self
+            .contact
+            .nodes
+            .iter()
+            .partition(|c| support.get(c.node * per + c.axis).is_none_or(|r| r * c.sign() >= 0.0));
+        self.contact.nodes = kept;
+        self.contact.released = released.iter().map(|c| c.node).collect();
+        self.contact.forces = forces;
+        self.contact.counts = counts;
         Ok(())
     }
 
@@ -282,19 +311,19 @@ impl Simulation {
     /// of nodes that no longer exist are dropped.
     pub(crate) fn renumber_contacts(&mut self, new_index: &[Option<usize>]) {
         let renumber = |n: usize| new_index.get(n).copied().flatten();
-        self.contacts =
-            self.contacts.iter().filter_map(|c| renumber(c.node).map(|node| Contact { node, ..*c })).collect();
-        self.released = self.released.iter().filter_map(|&n| renumber(n)).collect();
+        self.contact.nodes =
+            self.contact.nodes.iter().filter_map(|c| renumber(c.node).map(|node| Contact { node, ..*c })).collect();
+        self.contact.released = self.contact.released.iter().filter_map(|&n| renumber(n)).collect();
     }
 
     /// Total force every obstacle exerted on the material at the last accepted step (model order).
     pub fn obstacle_forces(&self) -> &[Vector3<f64>] {
-        &self.obstacle_forces
+        &self.contact.forces
     }
 
     /// Number of nodes in contact with every obstacle at the last accepted step (model order).
     pub fn obstacle_contact_counts(&self) -> &[usize] {
-        &self.obstacle_contacts
+        &self.contact.counts
     }
 
     /// Nodes used by at least one cell.

@@ -134,14 +134,14 @@ impl Simulation {
         let mass = self.lumped_mass();
         let kinematics = self.end_of_step_kinematics(dt);
         let loads = self.external_forces(time, &mass);
-        let system = self.system.as_ref().expect("system built");
+        let system = self.attempt.system.as_ref().expect("system built");
         let (mut start, mut end, mut work) = (0.0, 0.0, 0.0);
         for (node, m) in mass.iter().enumerate() {
             for i in 0..dim {
                 let (k, d) = (node * dim + i, node * per + i);
-                work += self.unknowns[d] * loads[d];
+                work += self.attempt.unknowns[d] * loads[d];
                 if system.prescribed[d] {
-                    work += self.unknowns[d] * (self.support_forces[d] - m * kinematics.inertia[k]);
+                    work += self.attempt.unknowns[d] * (self.reactions.supports[d] - m * kinematics.inertia[k]);
                 } else {
                     start += 0.5 * m * self.velocity[k] * self.velocity[k];
                     end += 0.5 * m * kinematics.velocity[k] * kinematics.velocity[k];
@@ -156,7 +156,7 @@ impl Simulation {
     fn external_forces(&mut self, time: f64, mass: &[f64]) -> Vec<f64> {
         let dim = self.dim();
         let per = dim + 1;
-        let mut residual = vec![0.0; self.unknowns.len()];
+        let mut residual = vec![0.0; self.attempt.unknowns.len()];
         self.add_body_force(time, &mut residual);
         let g = self.gravity(time);
         for (node, m) in mass.iter().enumerate() {
@@ -164,9 +164,9 @@ impl Simulation {
                 residual[node * per + i] -= m * g[i];
             }
         }
-        let mut system = self.system.take().expect("system built");
+        let mut system = self.attempt.system.take().expect("system built");
         self.add_surface_loads(time, &mut residual, &mut system, false);
-        self.system = Some(system);
+        self.attempt.system = Some(system);
         residual.iter().map(|r| -r).collect()
     }
 }

@@ -222,7 +222,7 @@ impl Simulation {
     /// its `Δu`), m/s.
     fn displacement_rate(&self, h: f64) -> f64 {
         let dim = self.dim();
-        let du = self.unknowns.chunks(dim + 1).map(|u| u[..dim].iter().map(|x| x * x).sum::<f64>().sqrt());
+        let du = self.attempt.unknowns.chunks(dim + 1).map(|u| u[..dim].iter().map(|x| x * x).sum::<f64>().sqrt());
         du.fold(0.0, f64::max) / h
     }
 
@@ -236,7 +236,7 @@ impl Simulation {
     /// attempt accepted without a solve), so that [`Simulation::monitor_structure`] reads the
     /// inertia of the accepted state's own system.
     pub(crate) fn factorize_tangent(&mut self) -> Result<(), String> {
-        let system = self.system.as_ref().ok_or("no linear system to factorize")?;
+        let system = self.attempt.system.as_ref().ok_or("no linear system to factorize")?;
         self.plugins.linear_solver.factorize(&system.pattern, &system.values)
     }
 
@@ -281,7 +281,11 @@ impl Simulation {
 
     /// Records a limit point (no equilibrium at the smallest step, with `evidence`) as the
     /// structure's failure.
-    pub(crate) fn record_limit_point(&mut self, failure: &super::step::StepFailure, evidence: LimitPointEvidence) {
+    pub(crate) fn record_limit_point(
+        &mut self,
+        failure: &super::step_failure::StepFailure,
+        evidence: LimitPointEvidence,
+    ) {
         let Some(state) = self.activation.as_ref() else { return };
         if self.failure.is_none() {
             let layers = state.top_layer() + 1;
@@ -313,7 +317,7 @@ impl Simulation {
 
     /// Unknown pressures of the current system.
     fn pressure_equations(&self) -> usize {
-        self.system.as_ref().map_or(0, |s| {
+        self.attempt.system.as_ref().map_or(0, |s| {
             (0..s.dofs.n_dofs()).filter(|&d| s.dofs.is_pressure(d) && s.dofs.equation[d].is_some()).count()
         })
     }
@@ -331,6 +335,7 @@ impl Simulation {
         let n_layers = state.n_layers();
         let (mut yielded, mut total) = (vec![0.0; n_layers], vec![0.0; n_layers]);
         let field: Vec<Option<(usize, usize)>> = self
+            .material
             .blocks
             .iter()
             .map(|b| {
@@ -340,18 +345,17 @@ impl Simulation {
             })
             .collect();
         let mut buffer = Vec::new();
-        for k in 0..self.points.len() {
-            let layer = state.layer(self.points.parts(k)[0].cell);
-            let geometry = self
-                .geometry
-                .get(k)
-                .ok_or_else(|| format!("stress point {k} of {} has no geometry for its measure", self.points.len()))?;
+        for k in 0..self.material.points.len() {
+            let layer = state.layer(self.material.points.parts(k)[0].cell);
+            let geometry = self.material.geometry.get(k).ok_or_else(|| {
+                format!("stress point {k} of {} has no geometry for its measure", self.material.points.len())
+            })?;
             let measure = geometry.reference_measure * self.jacobian[k];
             total[layer] += measure;
-            let block = self.points.block[k];
+            let block = self.material.points.block[k];
             if let Some((offset, len)) = field[block] {
                 buffer.resize(len, 0.0);
-                self.blocks[block].write_state(self.point_slot[k], &mut buffer);
+                self.material.blocks[block].write_state(self.material.slots[k], &mut buffer);
                 if buffer[offset] > 0.0 {
                     yielded[layer] += measure;
                 }

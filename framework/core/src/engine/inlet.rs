@@ -12,7 +12,7 @@
 //! fits, so every strip is exactly `s` tall and the row stays less than `s` below the level.
 
 use super::simulation::Simulation;
-use crate::plugin::{RemeshReport, Remeshed};
+use super::transfer::MeshChange;
 use nalgebra::Vector3;
 
 /// Relative slack on the row spacing when deciding whether a strip fits (round-off of the
@@ -94,14 +94,13 @@ impl Simulation {
         for (i, &n) in row.iter().enumerate() {
             node_parents[first_new + i] = vec![(n, 1.0)];
         }
-        let remeshed = Remeshed {
+        let change = MeshChange {
             node_source: (0..mesh.n_nodes()).map(|n| (n < first_new).then_some(n)).collect(),
             node_parents,
             cell_source: (0..n_cells).map(|c| (c < n_old_cells).then_some(c)).collect(),
-            report: RemeshReport { min_quality: 0.0, mean_quality: 0.0, measure_before, measure_after },
             mesh,
         };
-        self.apply_remesh(remeshed, None)?;
+        self.transfer_state(change, None)?;
         // New material starts here, at rest relative to the inlet row below it.
         for n in first_new..self.model.mesh.n_nodes() {
             self.initial_positions[n] = self.model.mesh.nodes[n];
@@ -123,16 +122,16 @@ impl Simulation {
     /// stress-free measure `Σ V/J` created, the mass over the reference density.
     fn compress_fresh_points(&mut self, first_cell: usize) -> Result<f64, String> {
         let mesh = &self.model.mesh;
-        let mut ratios: Vec<Vec<f64>> = self.block_points.iter().map(|p| vec![1.0; p.len()]).collect();
+        let mut ratios: Vec<Vec<f64>> = self.material.block_points.iter().map(|p| vec![1.0; p.len()]).collect();
         let mut created = 0.0;
-        for k in 0..self.points.len() {
-            if self.points.parts(k)[0].cell < first_cell {
+        for k in 0..self.material.points.len() {
+            if self.material.points.parts(k)[0].cell < first_cell {
                 continue;
             }
-            let (block, slot) = (self.points.block[k], self.point_slot[k]);
-            let nodes = self.points.nodes(k);
+            let (block, slot) = (self.material.points.block[k], self.material.slots[k]);
+            let nodes = self.material.points.nodes(k);
             let p_mean = nodes.iter().map(|&n| self.pressure[n]).sum::<f64>() / nodes.len() as f64;
-            let bulk = self.blocks[block].moduli(slot, 0.0).bulk;
+            let bulk = self.material.blocks[block].moduli(slot, 0.0).bulk;
             let jacobian = (p_mean / bulk).exp();
             if !(jacobian.is_finite() && jacobian > 0.0) {
                 return Err(format!(
@@ -142,11 +141,11 @@ impl Simulation {
             }
             self.jacobian[k] = jacobian;
             ratios[block][slot] = jacobian;
-            created += super::projection::point_measure(mesh, &self.points, k) / jacobian;
+            created += super::projection::point_measure(mesh, &self.material.points, k) / jacobian;
         }
         for (block, r) in ratios.iter().enumerate() {
             if r.iter().any(|&x| x != 1.0) {
-                self.blocks[block].rescale_volume(r);
+                self.material.blocks[block].rescale_volume(r);
             }
         }
         Ok(created)

@@ -18,9 +18,9 @@
 //! with the bed and the nozzle walls) is the ordinary step.
 
 use super::simulation::Simulation;
+use super::transfer::MeshChange;
 use crate::mesh::rectangle_mesh;
 use crate::model::Inlet;
-use crate::plugin::{RemeshReport, Remeshed};
 use nalgebra::Vector3;
 
 /// The layers of a print: the block of every layer's body and the instants its path changes layer.
@@ -167,20 +167,14 @@ impl Simulation {
         let old_y: Vec<f64> = kept_nodes.iter().map(|&n| old.nodes[n].y).collect();
         let n_new = mesh.n_nodes();
         let created = slot.total_measure(&slot.nodes);
-        let remeshed = Remeshed {
+        let change = MeshChange {
             node_source: (0..n_new).map(|n| kept_nodes.get(n).copied()).collect(),
             node_parents: vec![Vec::new(); n_new],
             cell_source: kept.iter().map(|&c| Some(c)).chain(std::iter::repeat_n(None, slot.n_cells())).collect(),
-            report: RemeshReport {
-                min_quality: f64::NAN,
-                mean_quality: f64::NAN,
-                measure_before: old.total_measure(&old.nodes),
-                measure_after: mesh.total_measure(&mesh.nodes),
-            },
             mesh,
         };
         let renumber: Vec<Option<usize>> = (0..old.n_nodes()).map(|n| used[n].then(|| index[n])).collect();
-        self.apply_remesh(remeshed, None)?;
+        self.transfer_state(change, None)?;
         self.renumber_contacts(&renumber);
         // The lowered particles moved with the cut: their displacement `x − X` follows.
         for (i, &n) in kept_nodes.iter().enumerate() {
@@ -211,10 +205,10 @@ impl Simulation {
         let mut flag = vec![false; mesh.n_cells()];
         cells.iter().for_each(|&c| flag[c] = true);
         let (mut measure, mut mass) = (0.0, 0.0);
-        for k in 0..self.points.len() {
-            for part in self.points.parts(k) {
+        for k in 0..self.material.points.len() {
+            for part in self.material.points.parts(k) {
                 if flag[part.cell] {
-                    let v = super::projection::part_measure(mesh, &self.points, part.cell);
+                    let v = super::projection::part_measure(mesh, &self.material.points, part.cell);
                     measure += v;
                     mass += v / self.jacobian[k];
                 }

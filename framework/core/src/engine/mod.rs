@@ -3,6 +3,7 @@
 
 mod activation;
 mod assemble;
+mod attempt;
 mod balance;
 mod bodies;
 mod buckling_mode;
@@ -15,6 +16,7 @@ mod gather;
 mod inlet;
 mod layers;
 mod newton;
+mod prepare;
 mod process;
 mod projection;
 mod remesh;
@@ -23,7 +25,9 @@ mod settings;
 mod simulation;
 mod stats;
 mod step;
+mod step_failure;
 mod system;
+mod transfer;
 mod tying_pairs;
 mod volume;
 
@@ -42,4 +46,5 @@ pub use run::{CheckpointPolicy, Observer, RunControl, RunError, RunOptions, run,
 pub use settings::{AdaptiveStepping, LineSearch, NewtonSettings};
 pub use simulation::{InterfaceTraction, Plugins, Simulation};
 pub use stats::{Phase, PhaseTimes, RunCounters};
-pub use step::{CutRecord, StepFailure, StepFailureKind, StepReport};
+pub use step::{CutRecord, StepReport};
+pub use step_failure::{StepFailure, StepFailureKind};

@@ -163,7 +163,7 @@ fn norms(residual: &[f64], system: &super::system::LinearSystem) -> (f64, f64) {
 
 impl Simulation {
     /// Newton iterations from the predicted unknowns; the first correction also applies the
-    /// pending Dirichlet increments (linearised predictor). Converged when, for both fields, the
+    /// `pending` prescribed increments per global dof (linearised predictor). Converged when, for both fields, the
     /// residual is below `rtol ×` the first residual (or the absolute floor) and the last
     /// correction is below `rtol ×` the size of the step's solution (or the floor). The residual is
     /// always evaluated at the accepted iterate, so the stored stresses belong to it.
@@ -175,22 +175,21 @@ impl Simulation {
     /// solve), at most `max_backtracks` times; the last trial is then accepted. The correction that
     /// also applies pending Dirichlet increments is always taken in full (its residual is the
     /// linearised one, which the merit cannot compare).
-    pub(crate) fn newton(&mut self, ctx: StepContext) -> Result<NewtonReport, NewtonFailure> {
+    pub(crate) fn newton(&mut self, ctx: StepContext, pending: Vec<f64>) -> Result<NewtonReport, NewtonFailure> {
         let s = self.settings;
         let floor = |scale: f64| s.absolute_tolerance * scale;
-        let n_dofs = self.unknowns.len();
+        let n_dofs = self.attempt.unknowns.len();
         let mut residual = vec![0.0; n_dofs];
         let mut iterations: Vec<IterationNorms> = Vec::new();
         let mut first: Option<(f64, f64)> = None;
         let mut last_correction = (f64::INFINITY, f64::INFINITY);
-        let pending = std::mem::take(&mut self.pending_dirichlet);
         let mut has_pending = pending.iter().any(|d| *d != 0.0);
         let mut searched: Option<SearchedStep> = None;
         loop {
             let evaluation = self.update_stresses(ctx, true);
             let (ru, rp) = if evaluation.is_ok() {
                 self.assemble(ctx, &mut residual, true, has_pending.then_some(pending.as_slice()));
-                norms(&residual, self.system.as_ref().expect("system built"))
+                norms(&residual, self.attempt.system.as_ref().expect("system built"))
             } else {
                 (f64::INFINITY, f64::INFINITY)
             };
@@ -204,11 +203,11 @@ impl Simulation {
                     let merit_alpha = if phi.is_finite() { phi } else { f64::INFINITY };
                     step.alpha = backtrack(step.alpha, step.merit, merit_alpha);
                     step.backtracks += 1;
-                    for ((x, b), d) in self.unknowns.iter_mut().zip(&step.base).zip(&step.direction) {
+                    for ((x, b), d) in self.attempt.unknowns.iter_mut().zip(&step.base).zip(&step.direction) {
                         *x = b + step.alpha * d;
                     }
-                    if let Some(cond) = &self.condensation {
-                        cond.expand_unknowns(&mut self.unknowns);
+                    if let Some(cond) = &self.attempt.condensation {
+                        cond.expand_unknowns(&mut self.attempt.unknowns);
                     }
                     continue;
                 }
@@ -216,7 +215,7 @@ impl Simulation {
             }
             searched = None;
             evaluation.map_err(NewtonFailure::Evaluation)?;
-            let system = self.system.as_ref().expect("system built");
+            let system = self.attempt.system.as_ref().expect("system built");
             if !ru.is_finite() || !rp.is_finite() {
                 return Err(NewtonFailure::NotFinite);
             }
@@ -237,7 +236,7 @@ impl Simulation {
                 backtracks,
             });
             if (ok_res_u && ok_res_p && ok_cor_u && ok_cor_p) || predictor_exact {
-                self.support_forces = residual;
+                self.reactions.supports = residual;
                 return Ok(NewtonReport { iterations });
             }
             if iterations.len() > 1
@@ -249,19 +248,19 @@ impl Simulation {
             if iterations.len() > s.max_iterations {
                 break;
             }
-            let base = (s.line_search.is_some() && !has_pending).then(|| self.unknowns.clone());
+            let base = (s.line_search.is_some() && !has_pending).then(|| self.attempt.unknowns.clone());
             let correction = self.solve_correction(&residual)?;
             if has_pending {
-                for (u, d) in self.unknowns.iter_mut().zip(&pending) {
+                for (u, d) in self.attempt.unknowns.iter_mut().zip(&pending) {
                     *u += d;
                 }
                 has_pending = false;
             }
-            if let Some(cond) = &self.condensation {
-                cond.expand_unknowns(&mut self.unknowns);
+            if let Some(cond) = &self.attempt.condensation {
+                cond.expand_unknowns(&mut self.attempt.unknowns);
             }
             if let Some(base) = base {
-                let direction = self.unknowns.iter().zip(&base).map(|(x, b)| x - b).collect();
+                let direction = self.attempt.unknowns.iter().zip(&base).map(|(x, b)| x - b).collect();
                 let merit = merit(ru, rp, &self.scales);
                 searched = Some(SearchedStep { base, direction, merit, alpha: 1.0, backtracks: 0 });
             }
@@ -282,7 +281,7 @@ impl Simulation {
         let (mut u, mut p) = (0.0, 0.0);
         for (d, eq) in system.dofs.equation.iter().enumerate() {
             if eq.is_some() {
-                let x2 = self.unknowns[d] * self.unknowns[d];
+                let x2 = self.attempt.unknowns[d] * self.attempt.unknowns[d];
                 if system.dofs.is_pressure(d) { p += x2 } else { u += x2 }
             }
         }
@@ -292,7 +291,7 @@ impl Simulation {
     /// Factorizes the effective matrix, solves `K δ = -R` and applies `δ`; returns `(|δu|, |δp|)`.
     fn solve_correction(&mut self, residual: &[f64]) -> Result<(f64, f64), NewtonFailure> {
         let start = Instant::now();
-        let system = self.system.as_ref().expect("system built");
+        let system = self.attempt.system.as_ref().expect("system built");
         let mut rhs = vec![0.0; system.dofs.n_equations];
         for (d, eq) in system.dofs.equation.iter().enumerate() {
             if let Some(e) = eq {
@@ -306,7 +305,7 @@ impl Simulation {
         let (mut du, mut dp) = (0.0, 0.0);
         for (d, eq) in system.dofs.equation.iter().enumerate() {
             if let Some(e) = eq {
-                self.unknowns[d] += rhs[*e];
+                self.attempt.unknowns[d] += rhs[*e];
                 if system.dofs.is_pressure(d) { dp += rhs[*e] * rhs[*e] } else { du += rhs[*e] * rhs[*e] }
             }
         }

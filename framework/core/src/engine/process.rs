@@ -4,6 +4,16 @@
 
 use super::simulation::Simulation;
 
+/// What the process prescribes over one attempt.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct ProcessIncrements {
+    /// `(dof, increment)` of every process dof.
+    pub dofs: Vec<(usize, f64)>,
+    /// The inlet row's downward motion relative to the nozzle, `∫ Q dt / d`, m (0 without an
+    /// inlet); the area extruded by the attempt is `d` times it.
+    pub inlet_advance: f64,
+}
+
 impl Simulation {
     /// The dofs the process prescribes in this step: the contact dofs, then both components of
     /// every inlet node (an inlet node is never a contact node).
@@ -16,21 +26,21 @@ impl Simulation {
         dofs
     }
 
-    /// `(dof, increment)` of every process dof over the attempt from `t_n` to `t` (contact
+    /// The increments the process prescribes over the attempt from `t_n` to `t`: contact
     /// increments from the obstacles' positions at `t`, inlet increments from the nozzle motion
-    /// and the inlet rate); remembers the inlet's relative advance for the commit.
-    pub(crate) fn process_increments(&mut self, t: f64) -> Result<Vec<(usize, f64)>, String> {
+    /// and the inlet rate.
+    pub(crate) fn process_increments(&self, t: f64) -> Result<ProcessIncrements, String> {
         let per = self.dim() + 1;
-        let mut out = self.contact_increments(t)?;
-        self.inlet_advance = 0.0;
+        let mut dofs = self.contact_increments(t)?;
+        let mut inlet_advance = 0.0;
         if let Some((motion, relative)) = self.inlet_increment(t)? {
             for n in self.inlet_row() {
-                out.push((n * per, motion.x));
-                out.push((n * per + 1, motion.y - relative));
+                dofs.push((n * per, motion.x));
+                dofs.push((n * per + 1, motion.y - relative));
             }
-            self.inlet_advance = relative;
+            inlet_advance = relative;
         }
-        Ok(out)
+        Ok(ProcessIncrements { dofs, inlet_advance })
     }
 
     /// The force the inlet row exerts on the material at the last accepted step (the reactions
@@ -39,12 +49,12 @@ impl Simulation {
     pub fn inlet_force(&self) -> nalgebra::Vector3<f64> {
         let per = self.dim() + 1;
         let mut force = nalgebra::Vector3::zeros();
-        if self.support_forces.len() != self.model.mesh.n_nodes() * per {
+        if self.reactions.supports.len() != self.model.mesh.n_nodes() * per {
             return force;
         }
         for n in self.inlet_row() {
             for k in 0..self.dim() {
-                force[k] += self.support_forces[n * per + k];
+                force[k] += self.reactions.supports[n * per + k];
             }
         }
         force

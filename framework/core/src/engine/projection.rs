@@ -62,7 +62,7 @@ impl Simulation {
         new_points: &StressPoints,
         source: &[Option<usize>],
     ) -> Result<ProjectedVolume, String> {
-        let (old_mesh, old_points) = (&self.model.mesh, &self.points);
+        let (old_mesh, old_points) = (&self.model.mesh, &self.material.points);
         if let Some(k) = self.jacobian.iter().position(|j| !(j.is_finite() && *j > 0.0)) {
             return Err(format!(
                 "projection after a remesh: J = {:e} at stress point {k}; volume ratios must be positive and finite",
@@ -107,10 +107,10 @@ impl Simulation {
     /// Sets the projected volume ratios and tells the material states of the new layout (after
     /// `rebuild_blocks`) by which factor their volume ratio changed.
     pub(super) fn apply_projected_volume(&mut self, projected: ProjectedVolume) {
-        for (block, points) in self.block_points.iter().enumerate() {
+        for (block, points) in self.material.block_points.iter().enumerate() {
             let ratios: Vec<f64> = points.iter().map(|&k| projected.ratio[k]).collect();
             if ratios.iter().any(|&r| r != 1.0) {
-                self.blocks[block].rescale_volume(&ratios);
+                self.material.blocks[block].rescale_volume(&ratios);
             }
         }
         self.jacobian = projected.jacobian;

@@ -4,7 +4,8 @@
 //! after an accepted step when the observer asks it to (an interrupt, e.g. Ctrl-C).
 
 use super::simulation::Simulation;
-use super::step::{StepFailure, StepFailureKind, StepReport};
+use super::step::StepReport;
+use super::step_failure::{StepFailure, StepFailureKind};
 use std::time::{Duration, Instant};
 
 /// Time span and nominal step of a run.
@@ -25,6 +26,11 @@ pub trait Observer {
     /// After every accepted step.
     fn step_done(&mut self, _sim: &Simulation, _report: &StepReport) -> Result<(), String> {
         Ok(())
+    }
+    /// The first instant after `time` (s) at which the observer wants the state (user-named
+    /// output instants): the time loop shortens the step to land on it. The default: none.
+    fn next_instant(&self, _time: f64) -> Option<f64> {
+        None
     }
     /// After the last step, or when the run stops on a failure.
     fn finished(&mut self, _sim: &Simulation, _failure: Option<&StepFailure>) -> Result<(), String> {
@@ -141,9 +147,14 @@ pub fn run_with(
         let remaining = control.end_time - sim.time;
         let step = if remaining < h + eps { remaining } else { h };
         let step = sim.land_on_layer_change(step, eps);
+        let step = land_on(step, observer.next_instant(sim.time + eps).map(|t| t - sim.time), eps);
         match sim.advance(step) {
             Ok(report) => {
-                h = sim.settings.next_step(report.dt, report.newton_iterations(), report.cuts, control.dt);
+                // A step shortened only to land on an instant (a layer change, an output
+                // instant, the end) is no sign of difficulty: the next one is sized from the
+                // step planned before the landing.
+                let taken = if report.cuts == 0 { h.max(report.dt) } else { report.dt };
+                h = sim.settings.next_step(taken, report.newton_iterations(), report.cuts, control.dt);
                 observer.step_done(sim, &report).map_err(RunError::Observer)?;
                 if let Some(mut failure) = collapsed_step(sim, &report, step, control.dt) {
                     if sim.activation.is_some() && failure.kind == StepFailureKind::NoEquilibrium {
@@ -171,6 +182,15 @@ pub fn run_with(
         }
     }
     observer.finished(sim, None).map_err(RunError::Observer)
+}
+
+/// The step `h`, shortened to end at `until` (s after the current time) when that comes first;
+/// an instant within `eps` of the step's end is taken as it.
+fn land_on(h: f64, until: Option<f64>, eps: f64) -> f64 {
+    match until {
+        Some(d) if d > eps && d < h + eps => d,
+        _ => h,
+    }
 }
 
 /// Ends the run on a step `failure`: a limit point of a printed structure (a result: `Ok`, with

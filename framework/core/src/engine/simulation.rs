@@ -1,10 +1,8 @@
 //! The simulation state and its construction from a [`Model`].
 
 use super::bodies::PfemBody;
-use super::condensation::Condensation;
 use super::settings::NewtonSettings;
 use super::stats::{PhaseTimes, RunCounters};
-use super::system::LinearSystem;
 use crate::fem::mixed_up::PressureLaw;
 use crate::fem::stress_points::{PointGeometry, StressPoints};
 use crate::model::{Model, Prescribed};
@@ -87,51 +85,19 @@ pub struct Simulation {
     pub counters: RunCounters,
     /// The first cuts of the run with their reasons (at most 1000).
     pub cut_log: Vec<super::step::CutRecord>,
-    /// Stress points of the current connectivity (cells or smoothing domains).
-    pub(crate) points: StressPoints,
-    pub(crate) blocks: Vec<Box<dyn MaterialBlock>>,
-    /// Stress points of every block, in the order of the block's states.
-    pub(crate) block_points: Vec<Vec<usize>>,
-    /// Position of every stress point in its block.
-    pub(crate) point_slot: Vec<usize>,
-    pub(crate) inputs: Vec<Vec<StressPointInput>>,
-    pub(crate) responses: Vec<Vec<PointResponse>>,
-    /// Start-of-step geometry of every stress point.
-    pub(crate) geometry: Vec<PointGeometry>,
-    /// Start-of-step `∇_n N_a` of every cell, kept only with smoothed gradients (for the check
-    /// that no cell folds inside a smoothing domain); empty otherwise.
-    pub(crate) cell_gradients: Vec<[Vector3<f64>; 4]>,
-    pub(crate) system: Option<LinearSystem>,
-    /// Scratch buffers of the assembly.
-    pub(crate) assembly: super::assemble::AssemblyScratch,
-    /// The tying constraint of the current step (`None`: nothing tied).
-    pub(crate) condensation: Option<Condensation>,
-    /// Force that the source body exerts on each interface node of the constraint
-    /// (`constraints.interface` order) at the last evaluation: the target body's residual
-    /// `R_a = f_int - f_ext` at the node before condensation.
-    pub(crate) interface_forces: Vec<Vector3<f64>>,
-    /// Unknowns of the current attempt: `Δu` at displacement dofs, `p_{n+1}` at pressure dofs.
-    pub(crate) unknowns: Vec<f64>,
-    /// Prescribed increments of the attempt not yet applied to `unknowns` (per global dof).
-    pub(crate) pending_dirichlet: Vec<f64>,
+    /// The stress points and the material blocks that evaluate them.
+    pub(crate) material: MaterialPoints,
+    /// The unknowns, constraint and linear system of the current attempt.
+    pub(crate) attempt: super::attempt::AttemptState,
     pub(crate) scales: Scales,
-    /// The residual `R = f_int − f_ext` of the last converged iterate at every dof (before
-    /// condensation); at prescribed dofs it is the force the supports exert on the body.
-    pub(crate) support_forces: Vec<f64>,
+    /// The forces of the supports and of the tied interfaces at the last converged iterate.
+    pub(crate) reactions: Reactions,
     /// Element activation (effect `activation`): the whole structure and its active part.
     pub(crate) activation: Option<super::activation::ActivationState>,
     /// The first failure of the structure detected (activation runs).
     pub failure: Option<super::failure::FailureEvent>,
-    /// Nodes in contact with the rigid obstacles in the current step.
-    pub(crate) contacts: Vec<super::contact::Contact>,
-    /// Nodes released from contact at the last accepted step.
-    pub(crate) released: Vec<usize>,
-    /// Force of every obstacle on the material at the last accepted step.
-    pub(crate) obstacle_forces: Vec<Vector3<f64>>,
-    /// Contact nodes of every obstacle at the last accepted step.
-    pub(crate) obstacle_contacts: Vec<usize>,
-    /// Relative downward motion of the inlet row in the current attempt, m.
-    pub(crate) inlet_advance: f64,
+    /// Contact with the rigid obstacles.
+    pub(crate) contact: super::contact::ContactState,
     /// The PFEM body of every mesh block (index into `plugins.bodies`; empty without remeshing).
     pub(crate) block_body: Vec<usize>,
     /// Domain measure bookkeeping (inlet, remeshing).
@@ -140,6 +106,39 @@ pub struct Simulation {
     pub(crate) energy: super::energy::EnergyBalance,
     /// What the structure monitor measured at the last accepted step (activation runs).
     pub structure: super::failure::StructureState,
+}
+
+/// The stress points of the current connectivity and the material blocks that evaluate them.
+pub(crate) struct MaterialPoints {
+    /// Stress points (cells or smoothing domains).
+    pub points: StressPoints,
+    /// One material block per mesh block.
+    pub blocks: Vec<Box<dyn MaterialBlock>>,
+    /// Stress points of every block, in the order of the block's states.
+    pub block_points: Vec<Vec<usize>>,
+    /// Position of every stress point in its block.
+    pub slots: Vec<usize>,
+    /// Per block: the kinematic input of every point at the current iterate, and the response.
+    pub inputs: Vec<Vec<StressPointInput>>,
+    pub responses: Vec<Vec<PointResponse>>,
+    /// Start-of-step geometry of every stress point.
+    pub geometry: Vec<PointGeometry>,
+    /// Start-of-step `∇_n N_a` of every cell, kept only with smoothed gradients (for the check
+    /// that no cell folds inside a smoothing domain); empty otherwise.
+    pub cell_gradients: Vec<[Vector3<f64>; 4]>,
+}
+
+/// The forces the supports and the tied interfaces exert, from the residual of the last
+/// converged iterate.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Reactions {
+    /// `R = f_int − f_ext` at every dof (before condensation); at prescribed dofs it is the force
+    /// the supports exert on the body.
+    pub supports: Vec<f64>,
+    /// Force that the source body exerts on each interface node of the constraint
+    /// (`constraints.interface` order): the target body's residual `R_a` at the node before
+    /// condensation.
+    pub interface: Vec<Vector3<f64>>,
 }
 
 /// Characteristic scales of the model, for the absolute convergence floors.
@@ -213,30 +212,23 @@ impl Simulation {
             phase_times: PhaseTimes::default(),
             counters: RunCounters::default(),
             cut_log: Vec::new(),
-            points,
-            blocks: Vec::new(),
-            block_points: Vec::new(),
-            point_slot: Vec::new(),
-            inputs: Vec::new(),
-            responses: Vec::new(),
-            geometry: Vec::new(),
-            cell_gradients: Vec::new(),
-            system: None,
-            assembly: Default::default(),
-            condensation: None,
-            interface_forces: Vec::new(),
-            unknowns: Vec::new(),
-            pending_dirichlet: Vec::new(),
+            material: MaterialPoints {
+                points,
+                blocks: Vec::new(),
+                block_points: Vec::new(),
+                slots: Vec::new(),
+                inputs: Vec::new(),
+                responses: Vec::new(),
+                geometry: Vec::new(),
+                cell_gradients: Vec::new(),
+            },
+            attempt: Default::default(),
+            reactions: Reactions::default(),
             scales: Scales { length: 1.0, force: 1.0, pressure: 1.0, volume: 1.0 },
-            support_forces: Vec::new(),
             activation,
             failure: None,
             structure: Default::default(),
-            contacts: Vec::new(),
-            released: Vec::new(),
-            obstacle_forces: vec![Vector3::zeros(); model.process.obstacles.len()],
-            obstacle_contacts: vec![0; model.process.obstacles.len()],
-            inlet_advance: 0.0,
+            contact: super::contact::ContactState::new(model.process.obstacles.len()),
             block_body: Vec::new(),
             measure_balance: Default::default(),
             energy: Default::default(),
@@ -246,7 +238,8 @@ impl Simulation {
         };
         sim.rebuild_blocks(None)?;
         if let Some(state) = &sim.activation {
-            sim.deposition_time = (0..sim.points.len()).map(|k| state.time(sim.points.parts(k)[0].cell)).collect();
+            sim.deposition_time =
+                (0..sim.material.points.len()).map(|k| state.time(sim.material.points.parts(k)[0].cell)).collect();
         }
         sim.scales = sim.compute_scales();
         sim.measure_balance.initial = sim.model.mesh.total_measure(&sim.model.mesh.nodes);
@@ -264,29 +257,32 @@ impl Simulation {
     }
 
     /// Groups the stress points by block and (re)creates the material blocks. With `source`, new
-    /// point `k` takes the committed state of old point `source[k]` (remeshing; `self.points` is
+    /// point `k` takes the committed state of old point `source[k]` (remeshing; `self.material.points` is
     /// already the new layout, `block_points`/`point_slot` still the old one).
     pub(crate) fn rebuild_blocks(&mut self, source: Option<&[Option<usize>]>) -> Result<(), String> {
         let n_blocks = self.model.mesh.block_names.len();
         let mut block_points = vec![Vec::new(); n_blocks];
-        let mut point_slot = vec![0; self.points.len()];
-        for (k, &b) in self.points.block.iter().enumerate() {
+        let mut point_slot = vec![0; self.material.points.len()];
+        for (k, &b) in self.material.points.block.iter().enumerate() {
             point_slot[k] = block_points[b].len();
             block_points[b].push(k);
         }
         match source {
             None => {
-                self.blocks = (0..n_blocks).map(|b| self.model.materials[b].new_block(block_points[b].len())).collect();
+                self.material.blocks =
+                    (0..n_blocks).map(|b| self.model.materials[b].new_block(block_points[b].len())).collect();
             }
             Some(source) => {
                 for (b, points) in block_points.iter().enumerate() {
                     let map: Vec<Option<usize>> = points
                         .iter()
                         .map(|&k| {
-                            source[k].filter(|&old| self.old_block_of(old) == Some(b)).map(|old| self.point_slot[old])
+                            source[k]
+                                .filter(|&old| self.old_block_of(old) == Some(b))
+                                .map(|old| self.material.slots[old])
                         })
                         .collect();
-                    self.blocks[b].remap(&map);
+                    self.material.blocks[b].remap(&map);
                 }
             }
         }
@@ -297,16 +293,19 @@ impl Simulation {
         };
         let input =
             StressPointInput { incremental_deformation_gradient: Matrix3::identity(), dt: 0.0, age_n: 0.0, age: 0.0 };
-        self.inputs = block_points.iter().map(|c| vec![input; c.len()]).collect();
-        self.responses = block_points.iter().map(|c| vec![zero; c.len()]).collect();
-        self.block_points = block_points;
-        self.point_slot = point_slot;
+        self.material.inputs = block_points.iter().map(|c| vec![input; c.len()]).collect();
+        self.material.responses = block_points.iter().map(|c| vec![zero; c.len()]).collect();
+        self.material.block_points = block_points;
+        self.material.slots = point_slot;
         Ok(())
     }
 
     /// Block of an old stress point (before `block_points` is replaced).
     fn old_block_of(&self, old_point: usize) -> Option<usize> {
-        self.block_points.iter().position(|points| points.get(self.point_slot[old_point]) == Some(&old_point))
+        self.material
+            .block_points
+            .iter()
+            .position(|points| points.get(self.material.slots[old_point]) == Some(&old_point))
     }
 
     fn compute_scales(&self) -> Scales {
@@ -319,6 +318,7 @@ impl Simulation {
             });
         let length = (hi - lo).norm().max(f64::MIN_POSITIVE);
         let shear = self
+            .material
             .blocks
             .iter()
             .filter(|b| !b.is_empty())
@@ -346,10 +346,11 @@ impl Simulation {
         } else {
             None
         };
-        self.geometry = (0..self.points.len())
-            .map(|k| self.points.geometry(k, mesh, &mesh.nodes, self.jacobian[k], reference.as_deref()))
+        self.material.geometry = (0..self.material.points.len())
+            .map(|k| self.material.points.geometry(k, mesh, &mesh.nodes, self.jacobian[k], reference.as_deref()))
             .collect::<Result<_, _>>()?;
-        self.cell_gradients = if self.points.kind == crate::fem::stress_points::GradientKind::Smoothed {
+        self.material.cell_gradients = if self.material.points.kind == crate::fem::stress_points::GradientKind::Smoothed
+        {
             (0..mesh.n_cells())
                 .map(|c| {
                     let mut x = [Vector3::zeros(); 4];
@@ -413,16 +414,18 @@ impl Simulation {
     /// Cauchy stress `σ = (dev τ + p̄ I)/J` of every stress point at the last accepted step.
     pub fn stress_point_cauchy_stress(&self) -> Vec<Matrix3<f64>> {
         let w = |k: usize| {
-            let nodes = self.points.nodes(k);
+            let nodes = self.material.points.nodes(k);
             let p: Vec<f64> = nodes.iter().map(|&n| self.pressure[n]).collect();
             // The start-of-step weights of the next step are the end-of-step weights of this one.
-            let weights = self.points.geometry(k, &self.model.mesh, &self.model.mesh.nodes, self.jacobian[k], None);
+            let weights =
+                self.material.points.geometry(k, &self.model.mesh, &self.model.mesh.nodes, self.jacobian[k], None);
             let g = weights.expect("a committed state has no inverted cell (the stress update rejects det f <= 0)");
             crate::fem::mixed_up::mean_pressure(&g.pressure_weights[..nodes.len()], &p)
         };
-        (0..self.points.len())
+        (0..self.material.points.len())
             .map(|k| {
-                let tau = self.responses[self.points.block[k]][self.point_slot[k]].kirchhoff_stress;
+                let tau =
+                    self.material.responses[self.material.points.block[k]][self.material.slots[k]].kirchhoff_stress;
                 crate::fem::mixed_up::mixed_kirchhoff(&tau, w(k)) / self.jacobian[k]
             })
             .collect()
@@ -432,18 +435,18 @@ impl Simulation {
     pub fn cauchy_stress(&self) -> Vec<Matrix3<f64>> {
         let flat: Vec<f64> =
             self.stress_point_cauchy_stress().iter().flat_map(|s| s.iter().copied().collect::<Vec<_>>()).collect();
-        self.points.cell_average(&flat, 9).chunks(9).map(Matrix3::from_column_slice).collect()
+        self.material.points.cell_average(&flat, 9).chunks(9).map(Matrix3::from_column_slice).collect()
     }
 
     /// The contact tractions on the tied interfaces at the last accepted step (empty when nothing
     /// is tied): `t_a = f_a / D_aa`, the force the source body exerts on target node `a` per unit
     /// lumped target area; compressive contact has `t·n < 0` (`n` the target's outward normal).
     pub fn interface_tractions(&self) -> Vec<InterfaceTraction> {
-        let Some(cond) = &self.condensation else { return Vec::new() };
+        let Some(cond) = &self.attempt.condensation else { return Vec::new() };
         cond.constraints
             .interface
             .iter()
-            .zip(&self.interface_forces)
+            .zip(&self.reactions.interface)
             .filter(|(i, _)| i.weight > 0.0)
             .map(|(i, f)| {
                 let traction = f / i.weight;
@@ -468,12 +471,12 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         let mut out = vec![Vector3::zeros(); self.model.mesh.n_nodes()];
-        if self.support_forces.len() != out.len() * per {
+        if self.reactions.supports.len() != out.len() * per {
             return out;
         }
         for d in &self.model.dirichlet {
             for &n in &d.nodes {
-                out[n][d.component] = self.support_forces[n * per + d.component];
+                out[n][d.component] = self.reactions.supports[n * per + d.component];
             }
         }
         out
@@ -512,22 +515,23 @@ impl Simulation {
 
     /// Material blocks (for output of state fields).
     pub fn material_blocks(&self) -> &[Box<dyn MaterialBlock>] {
-        &self.blocks
+        &self.material.blocks
     }
 
     /// The stress points of the current connectivity.
     pub fn stress_points(&self) -> &StressPoints {
-        &self.points
+        &self.material.points
     }
 
     /// Position of stress point `k` in its block's states.
     pub fn point_slot(&self, k: usize) -> usize {
-        self.point_slot[k]
+        self.material.slots[k]
     }
 
     /// Number of equations of the current linear system (0 before the first step).
     pub fn n_equations(&self) -> usize {
-        self.system
+        self.attempt
+            .system
             .as_ref()
             .map_or_else(|| self.constrained_dofs().iter().filter(|c| !**c).count(), |s| s.dofs.n_equations)
     }
@@ -539,10 +543,10 @@ impl Simulation {
     pub fn support_force(&self, node: usize) -> Vector3<f64> {
         let per = self.dim() + 1;
         let mut f = Vector3::zeros();
-        if self.support_forces.len() != self.model.mesh.n_nodes() * per {
+        if self.reactions.supports.len() != self.model.mesh.n_nodes() * per {
             return f;
         }
-        if let Some(r) = self.support_forces.get(node * per..node * per + self.dim()) {
+        if let Some(r) = self.reactions.supports.get(node * per..node * per + self.dim()) {
             f.as_mut_slice()[..r.len()].copy_from_slice(r);
         }
         f

@@ -58,9 +58,11 @@ impl Simulation {
     /// committed): with a remesher `J_{n+1,k} = J_{n,k} r̄_k` ([`smoothed_step_ratios`]) and the
     /// material states' volume ratios by `r̄_k / r_k`; without one `J_{n+1,k} = J_{n,k} r_k`.
     pub(super) fn commit_volume_state(&mut self) {
-        let step_ratio: Vec<f64> = (0..self.points.len())
+        let step_ratio: Vec<f64> = (0..self.material.points.len())
             .map(|k| {
-                self.inputs[self.points.block[k]][self.point_slot[k]].incremental_deformation_gradient.determinant()
+                self.material.inputs[self.material.points.block[k]][self.material.slots[k]]
+                    .incremental_deformation_gradient
+                    .determinant()
             })
             .collect();
         if !self.plugins.remeshing() {
@@ -70,17 +72,17 @@ impl Simulation {
             return;
         }
         let smoothed = smoothed_step_ratios(
-            &self.points,
-            &self.geometry,
+            &self.material.points,
+            &self.material.geometry,
             &step_ratio,
-            &self.block_points,
+            &self.material.block_points,
             self.model.mesh.n_nodes(),
         )
         .expect("an accepted attempt has no inverted cell: the stress update rejects det f <= 0 and NaN");
-        for (block, points) in self.block_points.iter().enumerate() {
+        for (block, points) in self.material.block_points.iter().enumerate() {
             let ratios: Vec<f64> = points.iter().map(|&k| smoothed[k] / step_ratio[k]).collect();
             if ratios.iter().any(|&r| r != 1.0) {
-                self.blocks[block].rescale_volume(&ratios);
+                self.material.blocks[block].rescale_volume(&ratios);
             }
         }
         for (j, r) in self.jacobian.iter_mut().zip(&smoothed) {

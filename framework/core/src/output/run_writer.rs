@@ -19,6 +19,8 @@ use std::time::Instant;
 pub struct RunWriter {
     dir: PathBuf,
     every: usize,
+    /// The user-named instants (`output.at`), s: a VTU frame is written at each.
+    instants: Vec<f64>,
     pvd: PvdSeries,
     history: Option<History>,
     probes: Vec<Probe>,
@@ -47,6 +49,7 @@ impl RunWriter {
         Self {
             dir: dir.to_path_buf(),
             every,
+            instants: Vec::new(),
             pvd: PvdSeries::new(dir.join("result.pvd")),
             history: None,
             probes,
@@ -62,6 +65,19 @@ impl RunWriter {
             earlier_solver: LinearSolverStats::default(),
             layers: None,
         }
+    }
+
+    /// Also writes a VTU frame at every instant of `instants` (s, increasing: `output.at`), on
+    /// which the time loop lands a step ([`Observer::next_instant`]).
+    pub fn with_instants(mut self, instants: &[f64]) -> Self {
+        self.instants = instants.to_vec();
+        self
+    }
+
+    /// Whether the step that ended at `time` ended on one of the named instants (within the time
+    /// loop's landing tolerance, 1e-9 of the instant or of 1 s).
+    fn at_instant(&self, time: f64) -> bool {
+        self.instants.iter().any(|&t| (time - t).abs() <= 1e-9 * t.abs().max(1.0))
     }
 
     /// Names the scene file and its `--set` overrides in `summary.json`.
@@ -191,6 +207,10 @@ fn as_vtu(list: &[(String, usize, Vec<f64>)]) -> Vec<VtuField<'_>> {
 }
 
 impl Observer for RunWriter {
+    fn next_instant(&self, time: f64) -> Option<f64> {
+        self.instants.iter().copied().find(|&t| t > time)
+    }
+
     fn started(&mut self, sim: &Simulation) -> Result<(), String> {
         let steps = self.dir.join("steps");
         std::fs::create_dir_all(&steps).map_err(|e| format!("{}: {e}", steps.display()))?;
@@ -286,7 +306,7 @@ impl RunWriter {
         if let Some(layers) = self.layers.as_mut() {
             layers.record(sim, report.dt).map_err(|e| format!("layers/: {e}"))?;
         }
-        if self.every > 0 && sim.step.is_multiple_of(self.every) {
+        if (self.every > 0 && sim.step.is_multiple_of(self.every)) || self.at_instant(sim.time) {
             self.write_step(sim)?;
         }
         Ok(())

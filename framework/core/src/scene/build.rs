@@ -63,6 +63,8 @@ pub struct BuiltScene {
     pub probes: Vec<Probe>,
     /// VTU output interval in steps.
     pub output_every: usize,
+    /// Instants the state is also written at (`output.at`), s; the time loop lands on them.
+    pub output_at: Vec<f64>,
     /// `(role, plugin name)` of every plugin in use, for the plan and the summary.
     pub plugin_names: Vec<(String, String)>,
 }
@@ -202,6 +204,7 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
     if !(t.dt > 0.0 && t.dt <= t.end) {
         return Err(err(format!("`time.dt` = {} must be in (0, time.end = {}] (s)", t.dt, t.end)));
     }
+    output_instants(&scene.output.at, t.end).map_err(err)?;
     let (info, _) =
         registry.get(PluginKind::Integrator, &t.integrator).map_err(|e| err(format!("`time.integrator`: {e}")))?;
     let params = info.validate(Some(&t.parameters), "time.parameters").map_err(err)?;
@@ -387,8 +390,26 @@ pub fn build(scene: &Scene, file: &str, dir: &Path, registry: &Registry) -> Resu
         effects: fx,
         probes,
         output_every: scene.output.every,
+        output_at: scene.output.at.clone(),
         plugin_names,
     })
+}
+
+/// Checks `output.at`: finite instants, strictly increasing, within `(0, end]` (s).
+fn output_instants(at: &[f64], end: f64) -> Result<(), String> {
+    for (i, &t) in at.iter().enumerate() {
+        if !(t > 0.0 && t <= end) {
+            return Err(format!("`output.at[{i}]` = {t} must be in (0, time.end = {end}] (s)"));
+        }
+        if i > 0 && t <= at[i - 1] {
+            return Err(format!(
+                "`output.at[{i}]` = {t} must be later than `output.at[{}]` = {} (the instants are strictly increasing)",
+                i - 1,
+                at[i - 1]
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Builds a configured material law: its parameters validated against the law's schema, path

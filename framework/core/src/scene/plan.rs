@@ -150,8 +150,13 @@ pub fn plan(built: &BuiltScene) -> String {
         built.settings.cut_factor, built.settings.max_cuts
     ));
     line(format!(
-        "commit; output every {} step(s); {} probe(s), {} surface load(s)",
+        "commit; output every {} step(s){}; {} probe(s), {} surface load(s)",
         built.output_every,
+        if built.output_at.is_empty() {
+            String::new()
+        } else {
+            format!(" and at t = {:?} s (steps land on them)", built.output_at)
+        },
         built.probes.len(),
         built.model.neumann.len()
     ));

@@ -518,6 +518,11 @@ pub struct OutputSpec {
     /// Write a VTU file every this many steps (0: only the initial and final states).
     #[serde(default = "default_every")]
     pub every: usize,
+    /// Instants at which the state is written as well, s (strictly increasing, within
+    /// `(0, time.end]`): the time loop lands a step on each, which writes a VTU frame and, in a
+    /// layered print, the layer profiles (`layers/profile_at_<k>.csv`).
+    #[serde(default)]
+    pub at: Vec<f64>,
     /// `strata run` writes a checkpoint every this many steps (0: not by step count).
     #[serde(default)]
     pub checkpoint_every: usize,
@@ -551,7 +556,7 @@ fn default_every() -> usize {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { every: 1, checkpoint_every: 0, checkpoint_minutes: None }
+        Self { every: 1, at: Vec::new(), checkpoint_every: 0, checkpoint_minutes: None }
     }
 }
 

@@ -145,7 +145,7 @@ pub fn layer_states(sim: &Simulation, bodies: &[usize], x_nozzle: f64, width: f6
     for k in 0..points.len() {
         let block = points.block[k];
         let Some(layer) = bodies.iter().position(|&b| b == sim.block_body[block]) else { continue };
-        let Some(geometry) = sim.geometry.get(k) else { continue };
+        let Some(geometry) = sim.material.geometry.get(k) else { continue };
         let measure = geometry.reference_measure * sim.jacobian[k];
         let state = &mut out[layer];
         state.measure += measure;
