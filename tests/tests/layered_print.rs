@@ -118,3 +118,58 @@ fn a_layer_change_on_a_step_boundary_starts_the_next_layer_cleanly() {
     assert_eq!(sim.counters.cuts, 0, "no step needed a cut");
     assert_eq!(sim.counters.layers_started, 1);
 }
+
+/// The state of a two-layer print at its end: each layer's stress-free measure, the top of each
+/// layer at mid-length, and the bed's vertical reaction over the weight.
+struct PrintEnd {
+    masses: Vec<f64>,
+    tops: [f64; 2],
+    bed_over_weight: f64,
+}
+
+/// Two 0.1 m layers of `study_base.toml` (4 s; 6 s in the test profile) with the layers tied by
+/// `tying`.
+fn two_layers_tied_by(tying: &str) -> PrintEnd {
+    let tying = format!("nozzle.layer_bodies.tying={tying}");
+    let overrides = ["nozzle.layers=2", "nozzle.length=0.1", "time.end=4.0", &tying];
+    let (mut sim, control) = scene_simulation("../examples/04_three_layers_2d/study_base.toml", &overrides);
+    run(&mut sim, control, &mut ()).expect("two layers print");
+    let masses = sim.body_stress_free_measures();
+    let weight = DENSITY * GRAVITY * masses.iter().sum::<f64>();
+    let bed = sim.obstacle_forces()[0].y;
+    PrintEnd { tops: [height(&sim, 0, 0.05), height(&sim, 1, 0.05)], masses, bed_over_weight: bed / weight }
+}
+
+/// Tied vs merged layers (the "agreeing where they should"): the transmission matrix
+/// (weak continuity, numerics §11) and `merge_coincident` (pointwise collocation of the upper
+/// layer's surface nodes on the lower surface) impose the same no-slip interface and differ only
+/// between the nodes of the interface. What must agree:
+/// - each layer's stress-free measure: the inlet and the cut are the same, and a tie moves no
+///   material; they may differ by what the remeshes of two slightly different shapes report,
+///   below 0.5 % (a cell of 5 mm × 2.5 mm in a layer of 2.4e-3 m² is 0.5 %);
+/// - the tops of both layers at mid-length, within a tenth of the row spacing (0.5 mm): the shapes
+///   differ by the interface's position between its nodes, which tests/tests/tied_bodies.rs
+///   measured to drift 0.037 h at most.
+///
+/// Measured: measures 7e-5 apart, tops 0.06 and 0.07 mm. Not compared: the bed's reaction at the
+/// end, 1.136 and 1.150 times the weight. Beyond the weight it holds the extrusion push under
+/// the nozzle, which depends on the flow within a cell of the interface, and nothing independent
+/// bounds that difference (both balance their weight at every step:
+/// `three_layers_balance_their_weight_and_mass_and_settle_the_first_layer`).
+#[test]
+fn tied_and_merged_layers_print_alike() {
+    let tied = two_layers_tied_by("transmission_matrix");
+    let merged = two_layers_tied_by("merge_coincident");
+    for (name, p) in [("transmission_matrix", &tied), ("merge_coincident", &merged)] {
+        eprintln!(
+            "{name}: Σ V/J = {:.5e} {:.5e} m², tops at x = 0.05 m {:.5} {:.5} m, bed / weight {:.4}",
+            p.masses[0], p.masses[1], p.tops[0], p.tops[1], p.bed_over_weight
+        );
+    }
+    for k in 0..2 {
+        let change = merged.masses[k] / tied.masses[k] - 1.0;
+        assert!(change.abs() < 5e-3, "layer {}: measure differs by {change:e}", k + 1);
+        let gap = merged.tops[k] - tied.tops[k];
+        assert!(gap.abs() < 0.1 * ROW_SPACING, "layer {}: top differs by {gap:e} m", k + 1);
+    }
+}

@@ -6,8 +6,9 @@
 //! - nodal values `v` (velocity, acceleration, pressure, displacement, initial position): a kept
 //!   node takes its old value, an inserted one `v = Σ_i w_i v_i` over its parents;
 //! - stress points: each inherits the state of the nearest old point of its source cell
-//!   (deposition time, material state), its volume ratio `J` projected so that `Σ V/J` is kept
-//!   (engine/projection.rs); a point of a cell without a source starts fresh;
+//!   (deposition time, material state), its volume ratio `J` is projected by patch recovery
+//!   (engine/projection.rs; the change of `Σ V/J` this makes is the remesh's reported mass
+//!   term, not rescaled away); a point of a cell without a source starts fresh;
 //! - the model's sets: Dirichlet nodes follow their particles, loads take the facets of the new
 //!   boundary sets, the PFEM bodies' surface sets are rebuilt.
 
