@@ -94,9 +94,9 @@ enum Command {
         /// Output directory (default: out/<script stem>/, or out/<parent dir>/ for study.rhai).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Plot METRIC against PARAM into <out>/<metric>_vs_<param>.svg.
+        /// Plot METRIC against PARAM into <out>/<metric>_vs_<param>.svg (repeatable).
         #[arg(long, value_name = "METRIC:PARAM")]
-        plot: Option<String>,
+        plot: Vec<String>,
         /// Slurm: write a job array of the runs not completed (<out>/slurm/) instead of running them.
         #[command(flatten)]
         slurm: commands::study::SlurmArgs,

@@ -47,9 +47,9 @@ pub struct StudyOptions {
     pub jobs: usize,
     /// Output directory: `study.csv`, `study.json`, plots and `runs/<label>/`.
     pub out: PathBuf,
-    /// `(metric, param)`: plot that metric against that parameter into
+    /// `(metric, param)` pairs: plot each metric against its parameter into
     /// `<out>/<metric>_vs_<param>.svg`.
-    pub plot: Option<(String, String)>,
+    pub plot: Vec<(String, String)>,
     /// Asked after every accepted step of every run: `true` stops the runs after their current
     /// step (`interrupted` in their `run.json` and `summary.json`), starts no further run, and
     /// writes the tables of what finished ([`StudyReport::interrupted`]).
@@ -62,7 +62,7 @@ impl StudyOptions {
     pub fn new(script: impl Into<PathBuf>) -> Self {
         let script = script.into();
         let out = default_out(&script);
-        Self { script, jobs: 0, out, plot: None, stop: never_stop }
+        Self { script, jobs: 0, out, plot: Vec::new(), stop: never_stop }
     }
 }
 
@@ -169,8 +169,8 @@ pub struct StudyReport {
     pub csv: PathBuf,
     /// `<out>/study.json`.
     pub json: PathBuf,
-    /// The plot, if one was asked for.
-    pub plot: Option<PathBuf>,
+    /// The plots asked for, in the order of [`StudyOptions::plot`].
+    pub plot: Vec<PathBuf>,
     /// Wall time of the whole study, s.
     pub wall_seconds: f64,
     /// The study stopped on a [`StudyOptions::stop`] request: the runs not completed are
@@ -270,10 +270,7 @@ pub fn run_study(options: &StudyOptions, registry: impl Fn() -> Registry + Sync)
     if let Some(e) = write_error {
         return Err(e);
     }
-    let plot = match &options.plot {
-        None => None,
-        Some((metric, param)) => Some(write_plot(out, &rows, metric, param)?),
-    };
+    let plot = write_plots(out, &rows, &options.plot)?;
     let failed = rows.iter().filter(|r| r.status == RunStatus::Failed).count();
     let metric_errors = rows.iter().filter(|r| r.status == RunStatus::Completed && r.error.is_some()).count();
     let skipped = rows.iter().filter(|r| r.resumed).count();
@@ -581,6 +578,15 @@ fn column(row: &RunResult, name: &str) -> Option<f64> {
     let (key, index) = name.rsplit_once('.')?;
     let index: usize = index.parse().ok()?;
     row.set.get(key)?.get(index).and_then(as_number)
+}
+
+/// Every plot of `plots` (`(metric, param)` pairs), in order.
+pub(crate) fn write_plots(
+    out: &Path,
+    rows: &[RunResult],
+    plots: &[(String, String)],
+) -> Result<Vec<PathBuf>, StudyError> {
+    plots.iter().map(|(metric, param)| write_plot(out, rows, metric, param)).collect()
 }
 
 fn write_plot(out: &Path, rows: &[RunResult], metric: &str, param: &str) -> Result<PathBuf, StudyError> {

@@ -353,10 +353,7 @@ pub fn gather_study(options: &StudyOptions, registry: impl Fn() -> Registry + Sy
     }
     let tables = Tables { out, script: &options.script, decl: &decl, jobs: 1, threads: 1 };
     tables.write(&rows)?;
-    let plot = match &options.plot {
-        None => None,
-        Some((metric, param)) => Some(crate::write_plot(out, &rows, metric, param)?),
-    };
+    let plot = crate::write_plots(out, &rows, &options.plot)?;
     let failed = rows.iter().filter(|r| r.status == RunStatus::Failed).count();
     let metric_errors = rows.iter().filter(|r| r.status == RunStatus::Completed && r.error.is_some()).count();
     let skipped = rows.iter().filter(|r| r.resumed).count();

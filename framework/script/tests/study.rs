@@ -51,7 +51,7 @@ fn setup(name: &str, script: &str) -> (PathBuf, StudyOptions) {
         script: dir.join("study.rhai"),
         jobs: 1,
         out: dir.join("out"),
-        plot: None,
+        plot: Vec::new(),
         stop: strata_script::never_stop,
     };
     (dir, options)
@@ -221,7 +221,8 @@ fn the_table_matches_the_runs_summaries_and_histories() {
         }
     "#;
     let (_dir, mut options) = setup("table", script);
-    options.plot = Some(("top".into(), "materials.concrete.parameters.shear_modulus".into()));
+    options.plot =
+        vec![("top".into(), "materials.concrete.parameters.shear_modulus".into()), ("steps".into(), "time.dt".into())];
     let report = run_study(&options, builtin_registry).unwrap();
     assert_eq!(report.exit_status(), 0);
     let rows = read_csv(&report.csv);
@@ -248,9 +249,13 @@ fn the_table_matches_the_runs_summaries_and_histories() {
     let steps: Vec<&str> = rows.iter().map(|r| cell(r, "steps")).collect();
     assert_eq!(steps, ["2", "1", "2", "1"]);
     // The plot: one line per time step, the settlement against the modulus.
-    let svg = std::fs::read_to_string(report.plot.unwrap()).unwrap();
+    let svg = std::fs::read_to_string(&report.plot[0]).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("<text") && svg.contains("<polyline"));
     assert!(svg.contains("dt=0.5") && svg.contains("dt=1.0"));
+    // The second plot of the same invocation, in its own file.
+    assert_eq!(report.plot.len(), 2);
+    assert!(report.plot[1].ends_with("steps_vs_time.dt.svg"), "{}", report.plot[1].display());
+    assert!(std::fs::read_to_string(&report.plot[1]).unwrap().contains("<polyline"));
 }
 
 #[test]

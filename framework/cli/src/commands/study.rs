@@ -59,13 +59,14 @@ pub fn study(
     script: PathBuf,
     jobs: usize,
     out: Option<PathBuf>,
-    plot: Option<String>,
+    plot: Vec<String>,
     slurm: &SlurmArgs,
     registry: impl Fn() -> Registry + Sync,
 ) -> Result<(), Failure> {
     let plot = plot
-        .map(|p| parse_plot(&p))
-        .transpose()
+        .iter()
+        .map(|p| parse_plot(p))
+        .collect::<Result<Vec<_>, _>>()
         .map_err(|message| Failure { status: crate::exit::INVALID_INPUT, message })?;
     let out = out.unwrap_or_else(|| default_out(&script));
     let file = script.display().to_string();
@@ -100,7 +101,7 @@ pub fn study(
             report.csv.display()
         );
     }
-    if let Some(p) = &report.plot {
+    for p in &report.plot {
         eprintln!("plot: {}", p.display());
     }
     if report.interrupted {
