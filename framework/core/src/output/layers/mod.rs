@@ -14,10 +14,17 @@
 //!   layer's weight less what the inlet carries).
 //! - **profiles** (`profile_<n>.csv`) at the instants `n = 1, 2, …` layers are printed (the
 //!   layer changes and the end of the run): the top of every layer per x bin (largest y of its
-//!   nodes) and its thickness `h_l(x) = top_l(x) − top_{l−1}(x)` (`top_0` = the bed's top);
-//!   the steady-state height of layer `l` is the mean of `h_l` over the bins whose centre lies
-//!   in the middle half of the layer's path, `[x_s + L/4, x_s + 3L/4]` (`x_s`, `x_s + L` the
-//!   nozzle's x where it started and, at that instant, where it is or left the layer).
+//!   nodes) and its thickness `h_l(x) = top_l(x) − top_{l−1}(x)` (`top_0` = the bed's top).
+//! - **steady heights**: over the middle half of the layer's path, the window
+//!   `[x_from, x_to] = [x_s + L/4, x_s + 3L/4]` (`x_s`, `x_s + L` the nozzle's x where it started
+//!   and, at that instant, where it is or left the layer), the steady-state height of layer `l`
+//!   is its area per length `h̄_l = A_l(x_from, x_to) / (x_to − x_from)`, `A_l` the area of the
+//!   layer's cells (current configuration) clipped exactly to the strip `x_from ≤ x ≤ x_to`
+//!   ([`strip_area`]): the mean thickness over the window where the layer covers it, whatever
+//!   the positions of its nodes. Next to it, for comparison, the mean of `h_l` over the bins whose
+//!   centre lies in the window (the top of a bin is one node's height: a remesh that moves one
+//!   surface node moves it by a fraction of a cell). 2D only: the post-processing refuses a 3D
+//!   mesh.
 //! - **summary** (`summary.json`): per instant the steady heights, the lowest layer's relative
 //!   height change `(h_1(n) − h_1(1)) / h_1(1)` and the yielded fraction of every layer; per
 //!   pair the peak averaged traction `t̄_max = min_b t̄_b` over the bins whose mean contact
@@ -32,6 +39,7 @@
 mod bins;
 mod report;
 mod sample;
+pub mod strip_area;
 
 pub use bins::{Bin, Bins};
 pub use report::{InstantSummary, LayersSummary, PairSummary, TractionRow};
@@ -69,6 +77,8 @@ struct Instant {
     tops: Vec<BTreeMap<i64, f64>>,
     /// The x window of every layer's steady-state height, m.
     windows: Vec<(f64, f64)>,
+    /// The area of every layer inside its window, `A_l(x_from, x_to)`, m² (per unit depth).
+    window_areas: Vec<f64>,
     states: Vec<LayerState>,
 }
 
@@ -96,6 +106,13 @@ impl LayerPost {
     pub fn new(sim: &Simulation) -> Result<Option<Self>, String> {
         let Some(inlet) = sim.model.process.inlet.as_ref() else { return Ok(None) };
         let Some(plan) = inlet.layers.clone() else { return Ok(None) };
+        if sim.dim() != 2 {
+            return Err(format!(
+                "the layer post-processing (layers/) is 2D only: its heights are areas per length in the \
+                 x–y plane, and this mesh is {}D",
+                sim.dim()
+            ));
+        }
         let bodies = sample::layer_bodies(sim, &plan);
         let start = inlet.motion.position(0.0)?.x;
         let (mut starts, mut ends) = (vec![start], Vec::new());
@@ -168,16 +185,16 @@ impl LayerPost {
             acc.yielded_max = acc.yielded_max.max(f);
         }
         if self.plan.changes.iter().any(|&c| sample::at_instant(sim.time, c)) {
-            self.snapshot(sim, layer + 1, x_n, states);
+            self.snapshot(sim, layer + 1, x_n, states)?;
         }
         Ok(())
     }
 
     /// Records the instant `layers` layers are printed.
-    fn snapshot(&mut self, sim: &Simulation, layers: usize, x_n: f64, states: Vec<LayerState>) {
+    fn snapshot(&mut self, sim: &Simulation, layers: usize, x_n: f64, states: Vec<LayerState>) -> Result<(), String> {
         let bodies = &self.bodies[..layers];
         let tops = sample::layer_tops(sim, bodies, self.bin);
-        let windows = (0..layers)
+        let windows: Vec<(f64, f64)> = (0..layers)
             .map(|l| {
                 let from = self.starts[l];
                 let to = if l + 1 < layers { self.ends.get(l).copied().unwrap_or(x_n) } else { x_n };
@@ -185,8 +202,17 @@ impl LayerPost {
                 (from + length / 4.0, from + 3.0 * length / 4.0)
             })
             .collect();
+        let window_areas = sample::window_areas(sim, bodies, &windows)?;
         self.instants.retain(|i| i.layers != layers);
-        self.instants.push(Instant { layers, time: sim.time, tops, windows, states: states[..layers].to_vec() });
+        self.instants.push(Instant {
+            layers,
+            time: sim.time,
+            tops,
+            windows,
+            window_areas,
+            states: states[..layers].to_vec(),
+        });
+        Ok(())
     }
 
     /// Records the end of the run (or of its interruption) as the instant of the layers printed
@@ -198,8 +224,7 @@ impl LayerPost {
         let layer = sample::printing_layer(&self.plan, sim.time).min(self.bodies.len() - 1);
         let x_n = Self::nozzle_x(sim)?;
         let states = sample::layer_states(sim, &self.bodies, x_n, self.width);
-        self.snapshot(sim, layer + 1, x_n, states);
-        Ok(())
+        self.snapshot(sim, layer + 1, x_n, states)
     }
 
     /// The averaged tractions of pair `pair` (0: layer 1 on the bed, `k`: layer `k + 1` on layer

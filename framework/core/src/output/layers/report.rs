@@ -17,7 +17,8 @@ pub const TRACTION_HEADER: &str = "distance_m,mean_traction_pa,contact_length_m,
 pub const PEAK_COVERAGE: f64 = 0.5;
 
 /// Description of the steady-state window, in `summary.json`.
-pub const WINDOW: &str = "bins whose centre lies in the middle half of the layer's path, [x_s + L/4, x_s + 3L/4]";
+pub const WINDOW: &str = "the middle half of the layer's path, [x_s + L/4, x_s + 3L/4]: the layer's area clipped to it \
+                          over its length (steady_heights_m); the bins whose centre lies in it (bin_mean_heights_m)";
 
 /// One distance bin of a pair's averaged traction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -112,12 +113,17 @@ pub struct InstantSummary {
     pub layers: usize,
     /// Time of the instant, s.
     pub time_s: f64,
-    /// Steady-state height of every layer (mean thickness over its window), m.
+    /// Steady-state height of every layer, its area per length over its window
+    /// `h̄_l = A_l(x_from, x_to) / (x_to − x_from)` (`None`: an empty window or no cell in it), m.
     pub steady_heights_m: Vec<Option<f64>>,
+    /// The mean of the bins' thickness `h_l(x_b)` over the bins whose centre lies in the window
+    /// (`None`: no such bin), m; the top of a bin is one node's height, so this one follows the
+    /// surface nodes.
+    pub bin_mean_heights_m: Vec<Option<f64>>,
     /// The window of every layer's steady-state height, `[x_from, x_to]`, m.
     pub windows_m: Vec<[f64; 2]>,
     /// The lowest layer's relative height change since one layer was printed,
-    /// `(h_1(n) − h_1(1)) / h_1(1)`.
+    /// `(h̄_1(n) − h̄_1(1)) / h̄_1(1)` (its steady heights).
     pub lowest_layer_relative_height_change: Option<f64>,
     /// Area under every layer's thickness profile, `Σ_b h_l(x_b) s`, m² (per unit depth).
     pub profile_areas_m2: Vec<f64>,
@@ -237,10 +243,16 @@ pub fn summary(post: &LayerPost) -> LayersSummary {
     }
 }
 
+/// The steady height `A / (x_to − x_from)` of a layer with area `area` in the window
+/// `(x_from, x_to)`; `None` for an empty window or a layer without area in it.
+fn area_height((from, to): (f64, f64), area: f64) -> Option<f64> {
+    (to > from && area > 0.0).then(|| area / (to - from))
+}
+
 /// The summary of one instant (without the relative change, which needs the first instant).
 fn instant(i: &Instant, bin: f64, bed_top: f64) -> InstantSummary {
     let h = thicknesses(i, bed_top);
-    let steady = h
+    let bin_means = h
         .iter()
         .zip(&i.windows)
         .map(|(h, &(lo, hi))| {
@@ -252,7 +264,8 @@ fn instant(i: &Instant, bin: f64, bed_top: f64) -> InstantSummary {
     InstantSummary {
         layers: i.layers,
         time_s: i.time,
-        steady_heights_m: steady,
+        steady_heights_m: i.windows.iter().zip(&i.window_areas).map(|(&w, &a)| area_height(w, a)).collect(),
+        bin_mean_heights_m: bin_means,
         windows_m: i.windows.iter().map(|&(a, b)| [a, b]).collect(),
         lowest_layer_relative_height_change: None,
         profile_areas_m2: h.iter().map(|h| h.values().sum::<f64>() * bin).collect(),
@@ -282,6 +295,13 @@ mod tests {
     fn keys(value: &impl Serialize) -> Vec<String> {
         let json = serde_json::to_value(value).expect("serializes");
         json.as_object().expect("an object").keys().cloned().collect()
+    }
+
+    #[test]
+    fn area_heights_need_a_window_and_an_area() {
+        assert_eq!(area_height((0.05, 0.15), 2e-3), Some(2e-3 / (0.15 - 0.05)));
+        assert_eq!(area_height((0.05, 0.05), 2e-3), None, "an empty window");
+        assert_eq!(area_height((0.05, 0.15), 0.0), None, "no cell in the window");
     }
 
     fn sorted(mut v: Vec<String>) -> Vec<String> {
@@ -315,6 +335,7 @@ mod tests {
             layers: 1,
             time_s: 0.0,
             steady_heights_m: Vec::new(),
+            bin_mean_heights_m: Vec::new(),
             windows_m: Vec::new(),
             lowest_layer_relative_height_change: None,
             profile_areas_m2: Vec::new(),

@@ -1,6 +1,6 @@
 //! What the layer post-processing reads from one accepted step of a layered print: where the
 //! nozzle is, which layer it prints, the vertical contact tractions under that layer, the top of
-//! every layer and the state of every layer's material.
+//! every layer, its area inside its steady-state window and the state of every layer's material.
 
 use crate::engine::{LayerPlan, Simulation};
 use crate::mesh::facet_measure;
@@ -177,6 +177,22 @@ pub fn layer_tops(sim: &Simulation, bodies: &[usize], width: f64) -> Vec<std::co
         .map(|&body| {
             let nodes = (0..mesh.n_nodes()).filter(|&n| used[n] && node_body[n] == body);
             super::bins::bin_maxima(width, nodes.map(|n| (mesh.nodes[n].x, mesh.nodes[n].y)))
+        })
+        .collect()
+}
+
+/// The area of every layer inside its x window: `A_l = ` [`strip_area`](super::strip_area::strip_area)
+/// of the cells of body `bodies[l]` (current configuration) in `windows[l] = (x_from, x_to)`, m²
+/// per unit depth. An error for a mesh whose cells have no named bodies or that is not 2D.
+pub fn window_areas(sim: &Simulation, bodies: &[usize], windows: &[(f64, f64)]) -> Result<Vec<f64>, String> {
+    let (cell_body, _) = sim.bodies_of_cells_and_nodes().ok_or("layer heights need named PFEM bodies")?;
+    let mesh = &sim.model.mesh;
+    bodies
+        .iter()
+        .zip(windows)
+        .map(|(&body, &(from, to))| {
+            let cells = (0..mesh.n_cells()).filter(|&c| cell_body[c] == body);
+            super::strip_area::strip_area(mesh, cells, from, to)
         })
         .collect()
 }
