@@ -10,12 +10,17 @@
 //!   layer's steady height (the profile), and the steady height against the steady mass flux
 //!   `h v = Q` (the nominal `k_Q h` = 2 cm); the area under every layer's thickness profile
 //!   against the layer's measure;
+//! - the steady height from the layer's area per length (`h̄ = A(window) / length`): its clipped
+//!   area over the whole layer against the layer's cells and stress points to round-off, and in
+//!   the window its mass per length `h̄ / J̄` (`J̄` the layer's volume ratio there), which the
+//!   layers printed later hardly change;
 //! - the simplified yield check (Eq. 38 of the seed paper) switching with the substrate's yield
 //!   stress on a shortened two-layer print, next to the yielded fraction the law computed;
 //! - `RunWriter` writing `layers/` for a layered print and not otherwise.
 
 use std::path::Path;
 use strata::engine::{Observer, Simulation, StepReport, run};
+use strata::output::layers::strip_area::strip_area;
 use strata::output::layers::{LayerPost, LayersSummary};
 use strata::scene::{build, load_scene, scene_dir};
 use strata_tests::scene_simulation;
@@ -25,12 +30,66 @@ const GRAVITY: f64 = 9.81;
 /// Example 04's rate `Q = k_Q v h` and printing speed `v`.
 const RATE: f64 = 1.0 * 0.05 * 0.02;
 const SPEED: f64 = 0.05;
+/// Relative round-off of sums over the ~400 cells of a layer (f64: 1.1e-16 per operation).
+const ROUND_OFF: f64 = 1e-12;
+/// Relative difference between `Σ V_0 J` and the cells' area a step's volume-ratio smoothing
+/// leaves (argued where it is asserted).
+const STEP_SMOOTHING: f64 = 1e-4;
+/// Relative change of a layer's mass per length in its window while the layers above are
+/// printed (argued where it is asserted).
+const WINDOW_MASS: f64 = 0.01;
 
-/// The post-processing, and per pair `∫ (W_upper − F_inlet,y − F_walls,y) dt`, `∫ F_bed,y dt`
-/// and `T`.
+/// The post-processing, per pair `∫ (W_upper − F_inlet,y − F_walls,y) dt`, `∫ F_bed,y dt`
+/// and `T`, and the layers at every instant a layer is printed (the layer changes and the end).
 struct Record {
     post: LayerPost,
     balance: Vec<(f64, f64, f64)>,
+    instants: Vec<Snapshot>,
+}
+
+/// Every layer of an instant, read from the simulation's public state (not the post-processing's).
+struct Snapshot {
+    /// Per layer: the area of its cells clipped to the whole line `−∞ < x < ∞`, and `Σ_c |T_c|`.
+    whole_strip: Vec<f64>,
+    cells: Vec<f64>,
+    /// Per layer, per stress point: `(x, V, V / J)`, its location, measure (shares of its cells)
+    /// and stress-free measure.
+    points: Vec<Vec<(f64, f64, f64)>>,
+}
+
+impl Snapshot {
+    /// The layers (bodies `layer_1` … in `plugins.bodies`) of `sim` now.
+    fn of(sim: &Simulation) -> Self {
+        let mesh = &sim.model.mesh;
+        let (cell_body, _) = sim.bodies_of_cells_and_nodes().expect("named bodies");
+        let layers: Vec<usize> = (1..)
+            .map_while(|k| sim.plugins.bodies.iter().position(|b| b.name.as_deref() == Some(&format!("layer_{k}"))))
+            .collect();
+        let cell_body = &cell_body;
+        let cells_of = |body: usize| (0..mesh.n_cells()).filter(move |&c| cell_body[c] == body);
+        let points = sim.stress_points();
+        let per_cell = points.points_per_cell() as f64;
+        Snapshot {
+            whole_strip: layers
+                .iter()
+                .map(|&b| strip_area(mesh, cells_of(b), f64::NEG_INFINITY, f64::INFINITY).expect("2D"))
+                .collect(),
+            cells: layers.iter().map(|&b| cells_of(b).map(|c| mesh.cell_measure(c, &mesh.nodes)).sum()).collect(),
+            points: layers
+                .iter()
+                .map(|&b| {
+                    (0..points.len())
+                        .filter(|&k| cell_body[points.parts(k)[0].cell] == b)
+                        .map(|k| {
+                            let v: f64 =
+                                points.parts(k).iter().map(|p| mesh.cell_measure(p.cell, &mesh.nodes) / per_cell).sum();
+                            (points.location(k, &mesh.nodes).x, v, v / sim.jacobian[k])
+                        })
+                        .collect()
+                })
+                .collect(),
+        }
+    }
 }
 
 impl Observer for Record {
@@ -49,6 +108,9 @@ impl Observer for Record {
         b.0 += (weight - sim.inlet_force().y - walls) * report.dt;
         b.1 += bed * report.dt;
         b.2 += report.dt;
+        if plan.changes.iter().any(|&c| (sim.time - c).abs() < 1e-9) {
+            self.instants.push(Snapshot::of(sim));
+        }
         Ok(())
     }
 }
@@ -61,9 +123,12 @@ fn print(overrides: &[&str]) -> (LayersSummary, Record) {
 fn print_scene(path: &str, overrides: &[&str]) -> (LayersSummary, Record) {
     let (mut sim, control) = scene_simulation(path, overrides);
     let post = LayerPost::new(&sim).expect("nozzle path").expect("a layered print");
-    let mut record = Record { post, balance: Vec::new() };
+    let mut record = Record { post, balance: Vec::new(), instants: Vec::new() };
     run(&mut sim, control, &mut record).expect("example 04 runs");
     record.post.finish(&sim).expect("end instant");
+    if record.post.summary().instants.len() > record.instants.len() {
+        record.instants.push(Snapshot::of(&sim));
+    }
     // One folder per call: tests run in parallel threads of one process.
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -106,7 +171,7 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
         // layer rests on its substrate: t̄ = −ρ g h_upper with the steady height of the profile,
         // within 10 %: the stress-free measure of extruded material exceeds its measure by
         // |p_inlet|/K (a few %), and on the sticking bed the heavier start of the layer and the
-        // extrusion pressure spread sideways. Measured +8.7 % (bed), −3.2 %, +1.2 %.
+        // extrusion pressure spread sideways. Measured +8.8 % (bed), −4.8 %, +0.0 %.
         let rows = record.post.tractions(k);
         for r in &rows {
             eprintln!(
@@ -129,6 +194,72 @@ fn example_04_tractions_balance_the_layers_and_heights_match_the_rate() {
             // of a cell edge, its bins partial at the ends (one bin × the height: 2.5 %).
             eprintln!("n = {}: layer {} profile area {profile:.4e} m², Σ V = {area:.4e} m²", i.layers, l + 1);
             assert!((profile / area - 1.0).abs() < 0.05, "n = {}, layer {}: {profile} vs {area}", i.layers, l + 1);
+        }
+    }
+    // The area heights, from the simulation's cells and stress points (not the post-processing).
+    // Over the whole line no cell is cut, so the clipped area of a layer is the sum of its cells'
+    // areas, and the sum of its stress points' shares of them, to round-off. The summary's
+    // `areas_m2` is `Σ V_0 J` with the step's smoothed volume ratio `r̄` (engine/volume.rs) in
+    // place of the cells' own `r`: the smoothing keeps `Σ V/J`, so `Σ V_0 (r̄ − r)` is second
+    // order, `~ (r̄ − r)(r̄ − 1)` of one step, within `STEP_SMOOTHING` (measured ≤ 4.4e-6).
+    assert_eq!(record.instants.len(), summary.instants.len());
+    for (i, snap) in summary.instants.iter().zip(&record.instants) {
+        for l in 0..i.layers {
+            let (whole, cells) = (snap.whole_strip[l], snap.cells[l]);
+            let points: f64 = snap.points[l].iter().map(|p| p.1).sum();
+            eprintln!(
+                "n = {}: layer {} clipped area {whole:.6e} m², Σ|T| {cells:.6e}, Σ V {points:.6e}, areas_m2 {:.6e} ({:+.1e})",
+                i.layers,
+                l + 1,
+                i.areas_m2[l],
+                i.areas_m2[l] / cells - 1.0
+            );
+            assert!((whole / cells - 1.0).abs() < ROUND_OFF, "n = {}, layer {}: {whole} vs {cells}", i.layers, l + 1);
+            assert!((points / cells - 1.0).abs() < ROUND_OFF, "n = {}, layer {}: {points} vs {cells}", i.layers, l + 1);
+            let area = i.areas_m2[l];
+            assert!(
+                (area / cells - 1.0).abs() < STEP_SMOOTHING,
+                "n = {}, layer {}: {area} vs {cells}",
+                i.layers,
+                l + 1
+            );
+        }
+    }
+    // Mass in the window. `h̄ / J̄` (`J̄ = Σ V / Σ (V/J)` over the layer's stress points in the
+    // window) is the layer's stress-free area per length there, its mass per length over the
+    // reference density; the layers printed on it later change it only by the remeshes' mass
+    // change and by material squeezed along x out of the window, so the height change is the
+    // compression `J̄(n) / J̄(l)` and that. Measured: layer 1 −0.34 % with the second layer and
+    // −0.38 % with the third, layer 2 −0.35 % with the third; the remeshes report −0.14 % of all
+    // the material over each layer's time, more where they reshape the tied surfaces. Within
+    // `WINDOW_MASS`, three times that: a height from cells outside the window fails it (the whole
+    // layer's area over the window's length drops by 13 % from n = 1 to 2, where the cut takes
+    // the slot's material), and so would a remesh or a projection that lost the window's material.
+    let window = |n: usize, l: usize| {
+        let (i, snap) = (&summary.instants[n], &record.instants[n]);
+        let [from, to] = i.windows_m[l];
+        let (v, v0) = snap.points[l]
+            .iter()
+            .filter(|p| (from..=to).contains(&p.0))
+            .fold((0.0, 0.0), |(a, b), p| (a + p.1, b + p.2));
+        let h = i.steady_heights_m[l].expect("area height");
+        (h, v / v0, h / (v / v0))
+    };
+    for l in 0..2 {
+        let (h_l, j_l, mass_l) = window(l, l);
+        for n in l + 1..3 {
+            let (h, j, mass) = window(n, l);
+            eprintln!(
+                "layer {} at n = {}: h̄ {:.4} mm ({:+.3} %), J̄ {j:.5} ({:+.3} %), h̄/J̄ {:.4} mm ({:+.3} %)",
+                l + 1,
+                n + 1,
+                h * 1e3,
+                (h / h_l - 1.0) * 100.0,
+                (j / j_l - 1.0) * 100.0,
+                mass * 1e3,
+                (mass / mass_l - 1.0) * 100.0
+            );
+            assert!((mass / mass_l - 1.0).abs() < WINDOW_MASS, "layer {} at n = {}: {mass} vs {mass_l}", l + 1, n + 1);
         }
     }
     // Steady mass flux: h v = Q (k_Q = 1), within 5 % (the compression of the layers).
