@@ -46,7 +46,8 @@ for d in families.dh { runs.push(#{ label: `dh${d}`, set: layers3(d, d / 2.0, r.
 for g in families.gap { runs.push(#{ label: `gap${g}`, set: layers3(r.d, r.h, r.kq, r.v, g) }); }
 
 // Result columns (summary.json; its `layers` part is layers/summary.json, docs/output.md): the
-// lowest layer's relative height change after 2 and 3 layers, the peak time-averaged traction
+// lowest layer's relative height change after 2 and 3 layers (from its area per length over the
+// window; `_bins` from the mean of the per-bin thicknesses, for comparison), the peak time-averaged traction
 // under the nozzle on layer 1 while layer 2 is printed and on layer 2 while layer 3 is, and the
 // yield check of the substrate (1: plastic deformation expected). A family's x column is its
 // parameter for the runs of that family and the reference, NaN otherwise, so that a plot against
@@ -56,6 +57,10 @@ fn metrics(s) {
     let p = s.layers.pairs;
     let at = |k| s.layers.instants.filter(|i| i.layers == k).map(|i| i.lowest_layer_relative_height_change);
     let eps = |k| { let v = at.call(k); if v.len() > 0 && v[0] != () { v[0] } else { 0.0 / 0.0 } };
+    // The same change from the mean of the per-bin thicknesses (largest node y per 5 mm bin), the
+    // metric the steady heights had before the layer area: for comparison.
+    let bins = |k| { let v = s.layers.instants.filter(|i| i.layers == k); if v.len() > 0 && v[0].bin_mean_heights_m[0] != () { v[0].bin_mean_heights_m[0] } else { 0.0 / 0.0 } };
+    let eps_bins = |k| { let h1 = bins.call(1); (bins.call(k) - h1) / h1 };
     let peak = |k| { let v = p.filter(|q| q.upper_layer == k); if v.len() > 0 && v[0].peak_traction_pa != () { v[0].peak_traction_pa } else { 0.0 / 0.0 } };
     let yields = |k| { let v = p.filter(|q| q.upper_layer == k); if v.len() > 0 && v[0].plastic_expected == true { 1 } else { 0 } };
     let d = n.width; let h = n.standoff; let kq = n.flow_factor; let v = n.speed; let gap = n.time_gap;
@@ -73,6 +78,8 @@ fn metrics(s) {
     #{
         eps_2: eps.call(2),
         eps_3: eps.call(3),
+        eps_2_bins: eps_bins.call(2),
+        eps_3_bins: eps_bins.call(3),
         peak_traction_on_1_pa: peak.call(2),
         peak_traction_on_2_pa: peak.call(3),
         yield_expected_1: yields.call(2),
