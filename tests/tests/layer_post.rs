@@ -378,11 +378,12 @@ fn two_layers_after_gap(gap: f64) -> LayersSummary {
 /// example 02's bilinear thixotropy (600 Pa + 5 Pa/s for 120 s, then 0.5 Pa/s: PLACEHOLDER rates of
 /// shared/reference/parameters.md) the substrate under the nozzle is ~4 s old without a gap
 /// (τ0 ≈ 620 Pa) and ~184 s old after a 3-minute gap (τ0 ≈ 1230 Pa). Measured: the lowest layer's
-/// height change with the second layer −8.35 % without a gap and −1.05 % after it (these layers
-/// are 0.1 m long, so the steady window is close to their ends), τ0 614 → 1231 Pa, the yielded
-/// fraction of the substrate 23 % → 4.3 %; Eq. 38 still says plastic after the gap (peak 2439 Pa
-/// against √3 τ0 = 2133 Pa), the seed paper's "almost constant" deformation needs a longer gap
-/// with these rates. Ignored (9000 steps of the gap; 32 s in the release profile):
+/// height change with the second layer −3.70 % without a gap and −0.57 % after it (−8.35 % and
+/// −1.05 % from the mean of the bins; these layers are 0.1 m long, so the steady window is close
+/// to their ends), τ0 614 → 1231 Pa, the yielded fraction of the substrate 23 % → 4.3 %; Eq. 38
+/// still says plastic after the gap (peak 2439 Pa against √3 τ0 = 2133 Pa), the seed paper's
+/// "almost constant" deformation needs a longer gap with these rates. Ignored (9000 steps of the gap; 32 s in the release profile, 33 s in the test
+/// profile):
 /// `cargo test --release -p strata-tests --test layer_post time_gap -- --ignored --nocapture`.
 #[test]
 #[ignore]
