@@ -332,19 +332,27 @@ fn simplified_yield_check_switches_with_the_substrate_yield_stress() {
 
 /// `strata run`'s writer writes `layers/` for a layered print (example 04 cut to its first
 /// second: one instant, pair 0 only) and none for a print without layer bodies (example 02).
+/// The named instant `output.at = [0.51]`, off the 0.02 s step grid, gets a step that ends on it,
+/// a VTU frame and, in the layered print, `profile_at_1.csv` with its entry in `named_instants`.
 #[test]
 fn run_writer_writes_layers_only_for_layered_prints() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for (example, layered) in [("04_three_layers_2d", true), ("02_single_layer_2d", false)] {
         let path = root.join("examples").join(example).join("scene.toml");
-        let scene = load_scene(&path, &["time.end=1.0".to_string(), "output.every=0".to_string()]).expect("loads");
+        let overrides = ["time.end=1.0", "output.every=0", "output.at=[0.51]"].map(String::from);
+        let scene = load_scene(&path, &overrides).expect("loads");
         let mut registry = strata_builtin::builtin_registry();
         registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
         let b = build(&scene, "scene.toml", &scene_dir(&path), &registry).expect("builds");
         let dir = std::env::temp_dir().join(format!("strata_layer_writer_{}_{example}", std::process::id()));
-        let mut writer = strata::output::RunWriter::new(&dir, 0, b.probes, b.effects, b.plugin_names);
+        let mut writer =
+            strata::output::RunWriter::new(&dir, 0, b.probes, b.effects, b.plugin_names).with_instants(&b.output_at);
         let mut sim = Simulation::new(b.model, b.plugins, b.settings).expect("valid model");
         run(&mut sim, b.control, &mut writer).expect("runs");
+        let pvd = std::fs::read_to_string(dir.join("result.pvd")).expect("result.pvd");
+        let frames: Vec<f64> =
+            pvd.split("timestep=\"").skip(1).map(|t| t[..t.find('"').unwrap()].parse().unwrap()).collect();
+        assert!(frames.iter().any(|t| (t - 0.51).abs() < 1e-9), "{example}: a frame at the named instant: {frames:?}");
         let layers = dir.join("layers");
         assert_eq!(layers.is_dir(), layered, "{example}: layers/");
         if layered {
@@ -359,6 +367,11 @@ fn run_writer_writes_layers_only_for_layered_prints() {
             let traction = std::fs::read_to_string(layers.join("traction_0.csv")).expect("traction");
             assert!(traction.lines().count() > 2, "{traction}");
             assert!(!layers.join("traction_1.csv").exists());
+            let named = &json["named_instants"][0];
+            assert_eq!(named["output_at"], 1);
+            assert!((named["time_s"].as_f64().expect("a time") - 0.51).abs() < 1e-9, "{named}");
+            let profile = std::fs::read_to_string(layers.join("profile_at_1.csv")).expect("the named profile");
+            assert!(profile.starts_with("x_m,top_layer_1_m,height_layer_1_m\n"), "{profile}");
         }
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -74,10 +74,10 @@ impl RunWriter {
         self
     }
 
-    /// Whether the step that ended at `time` ended on one of the named instants (within the time
-    /// loop's landing tolerance, 1e-9 of the instant or of 1 s).
-    fn at_instant(&self, time: f64) -> bool {
-        self.instants.iter().any(|&t| (time - t).abs() <= 1e-9 * t.abs().max(1.0))
+    /// The position in `output.at` of the named instant the step that ended at `time` landed on
+    /// (within the time loop's landing tolerance, 1e-9 of the instant or of 1 s), if any.
+    fn named_instant(&self, time: f64) -> Option<usize> {
+        self.instants.iter().position(|&t| (time - t).abs() <= 1e-9 * t.abs().max(1.0))
     }
 
     /// Names the scene file and its `--set` overrides in `summary.json`.
@@ -303,10 +303,14 @@ impl RunWriter {
         if let Some(h) = self.history.as_mut() {
             h.record(sim, report).map_err(|e| format!("history.csv: {e}"))?;
         }
+        let named = self.named_instant(sim.time);
         if let Some(layers) = self.layers.as_mut() {
             layers.record(sim, report.dt).map_err(|e| format!("layers/: {e}"))?;
+            if let Some(k) = named {
+                layers.record_named(sim, k + 1).map_err(|e| format!("layers/: {e}"))?;
+            }
         }
-        if (self.every > 0 && sim.step.is_multiple_of(self.every)) || self.at_instant(sim.time) {
+        if (self.every > 0 && sim.step.is_multiple_of(self.every)) || named.is_some() {
             self.write_step(sim)?;
         }
         Ok(())

@@ -42,7 +42,7 @@ mod sample;
 pub mod strip_area;
 
 pub use bins::{Bin, Bins};
-pub use report::{InstantSummary, LayersSummary, PairSummary, TractionRow};
+pub use report::{InstantSummary, LayersSummary, NamedInstantSummary, PairSummary, TractionRow};
 pub use sample::{LayerState, TractionSample};
 
 use crate::engine::{LayerPlan, Simulation};
@@ -94,6 +94,8 @@ pub struct LayerPost {
     bed_top: f64,
     pairs: Vec<PairAccumulator>,
     instants: Vec<Instant>,
+    /// The instants the user named (`output.at`): `(k, instant)` for `output.at[k − 1]`.
+    named: Vec<(usize, Instant)>,
     /// The nozzle's x where it starts every layer and where it leaves every layer but the last, m.
     starts: Vec<f64>,
     ends: Vec<f64>,
@@ -139,6 +141,7 @@ impl LayerPost {
             width: inlet.width,
             bin: inlet.spacing,
             instants: Vec::new(),
+            named: Vec::new(),
             starts,
             ends,
             first_step: None,
@@ -192,6 +195,26 @@ impl LayerPost {
 
     /// Records the instant `layers` layers are printed.
     fn snapshot(&mut self, sim: &Simulation, layers: usize, x_n: f64, states: Vec<LayerState>) -> Result<(), String> {
+        let instant = self.instant(sim, layers, x_n, states)?;
+        self.instants.retain(|i| i.layers != layers);
+        self.instants.push(instant);
+        Ok(())
+    }
+
+    /// Records the state at the user-named instant `output.at[k − 1]`, on which the step that
+    /// just ended landed: the profiles and heights of the layers printed so far (`layers` counts
+    /// the one being printed), written as `profile_at_<k>.csv`.
+    pub fn record_named(&mut self, sim: &Simulation, k: usize) -> Result<(), String> {
+        let layer = sample::printing_layer(&self.plan, sim.time).min(self.bodies.len() - 1);
+        let x_n = Self::nozzle_x(sim)?;
+        let states = sample::layer_states(sim, &self.bodies, x_n, self.width);
+        let instant = self.instant(sim, layer + 1, x_n, states)?;
+        self.named.push((k, instant));
+        Ok(())
+    }
+
+    /// The profiles, windows and states of the first `layers` layers at the end of the last step.
+    fn instant(&self, sim: &Simulation, layers: usize, x_n: f64, states: Vec<LayerState>) -> Result<Instant, String> {
         let bodies = &self.bodies[..layers];
         let tops = sample::layer_tops(sim, bodies, self.bin);
         let windows: Vec<(f64, f64)> = (0..layers)
@@ -203,16 +226,7 @@ impl LayerPost {
             })
             .collect();
         let window_areas = sample::window_areas(sim, bodies, &windows)?;
-        self.instants.retain(|i| i.layers != layers);
-        self.instants.push(Instant {
-            layers,
-            time: sim.time,
-            tops,
-            windows,
-            window_areas,
-            states: states[..layers].to_vec(),
-        });
-        Ok(())
+        Ok(Instant { layers, time: sim.time, tops, windows, window_areas, states: states[..layers].to_vec() })
     }
 
     /// Records the end of the run (or of its interruption) as the instant of the layers printed
@@ -252,6 +266,9 @@ impl LayerPost {
         }
         for i in &self.instants {
             put(format!("profile_{}.csv", i.layers), report::profile_csv(i, self.bin, self.bed_top))?;
+        }
+        for (k, i) in &self.named {
+            put(format!("profile_at_{k}.csv"), report::profile_csv(i, self.bin, self.bed_top))?;
         }
         let json = serde_json::to_string_pretty(&self.summary()).map_err(|e| e.to_string())?;
         put("summary.json".into(), json)

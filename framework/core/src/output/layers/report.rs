@@ -187,6 +187,10 @@ pub struct LayersSummary {
     pub steady_window: String,
     /// Per instant `n` layers are printed.
     pub instants: Vec<InstantSummary>,
+    /// Per user-named instant (`output.at`, `profile_at_<k>.csv`), in time order; its `layers`
+    /// counts the layer being printed, and its relative change is against the same first-layer
+    /// height as `instants`.
+    pub named_instants: Vec<NamedInstantSummary>,
     /// Per pair.
     pub pairs: Vec<PairSummary>,
 }
@@ -199,6 +203,16 @@ pub fn summary(post: &LayerPost) -> LayersSummary {
     for i in &mut instants {
         i.lowest_layer_relative_height_change = first.zip(i.steady_heights_m[0]).map(|(h1, h)| (h - h1) / h1);
     }
+    let named_instants = post
+        .named
+        .iter()
+        .map(|(k, i)| {
+            let mut instant = instant(i, post.bin, post.bed_top);
+            instant.lowest_layer_relative_height_change =
+                first.zip(instant.steady_heights_m[0]).map(|(h1, h)| (h - h1) / h1);
+            NamedInstantSummary { output_at: *k, instant }
+        })
+        .collect();
     let pairs = post
         .pairs
         .iter()
@@ -239,8 +253,19 @@ pub fn summary(post: &LayerPost) -> LayersSummary {
         first_step: post.first_step,
         steady_window: WINDOW.into(),
         instants,
+        named_instants,
         pairs,
     }
+}
+
+/// A user-named instant in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct NamedInstantSummary {
+    /// Its position `k` in `output.at` (1-based: `profile_at_<k>.csv`).
+    pub output_at: usize,
+    /// The profiles' summary at that instant.
+    #[serde(flatten)]
+    pub instant: InstantSummary,
 }
 
 /// The steady height `A / (x_to − x_from)` of a layer with area `area` in the window
@@ -349,10 +374,15 @@ mod tests {
             first_step: None,
             steady_window: WINDOW.into(),
             instants: Vec::new(),
+            named_instants: Vec::new(),
             pairs: Vec::new(),
         };
         assert_eq!(sorted(documented("pair")), sorted(keys(&pair)));
         assert_eq!(sorted(documented("instant")), sorted(keys(&instant)));
         assert_eq!(sorted(documented("layers summary")), sorted(keys(&summary)));
+        let named = NamedInstantSummary { output_at: 1, instant: instant.clone() };
+        let mut named_keys = keys(&instant);
+        named_keys.extend(documented("named instant"));
+        assert_eq!(sorted(keys(&named)), sorted(named_keys), "a named instant: an instant's keys and `output_at`");
     }
 }
