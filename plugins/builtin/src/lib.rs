@@ -16,6 +16,7 @@
 //! | tying | `merge_coincident` | [`tying::merge_coincident`] |
 //! | tying | `periodic` | [`tying::periodic`] |
 //! | remesher | `pfem_2d` | [`remesh::pfem_2d`] |
+//! | remesher | `pfem_3d` | [`remesh3d::pfem_3d`] |
 
 pub mod aging;
 pub mod alpha_bossak;
@@ -24,6 +25,7 @@ pub mod log_strain_elastic;
 pub mod principal;
 pub mod quasi_static;
 pub mod remesh;
+pub mod remesh3d;
 pub mod tying;
 
 use std::sync::Arc;
@@ -43,6 +45,7 @@ impl Plugin for BuiltinPlugins {
         aging::register(registry);
         tying::register(registry);
         remesh::register(registry);
+        remesh3d::register(registry);
         registry.register(
             "log_strain_elastic",
             "Log-strain (Hencky) hyperelasticity with constant moduli (numerics §2, φ = 1): \

@@ -1,0 +1,164 @@
+//! Topological improvement of tetrahedra below the floor by flips, which keep every particle and
+//! the boundary (Shewchuk, "Two discrete optimization algorithms for the topological improvement
+//! of tetrahedral meshes", 2002; Klingner & Shewchuk 2007):
+//! - **edge removal**: the `n` tetrahedra `(a, b, r_i, r_{i+1})` around an interior edge `ab`
+//!   are replaced by the `2(n − 2)` tetrahedra `(r_i, r_j, r_k, b)`, `(r_i, r_k, r_j, a)` over a
+//!   triangulation of the ring `r_0 … r_{n−1}`, the one that maximises the smallest score
+//!   (dynamic programming over the polygon, `O(n³)`); `n = 3` is the 3-2 flip;
+//! - **face removal** (2-3 flip): the two tetrahedra `(p, q, r, u)`, `(p, q, r, w)` on an
+//!   interior face become the three around the edge `uw`.
+//!
+//! A flip is made only when every new tetrahedron is positively oriented and the smallest score
+//! ([`Floor::score`]) of the new tetrahedra exceeds that of the old ones. The new ones fill the
+//! same region with the same boundary faces, so a flip keeps the mesh conforming and changes no
+//! volume. Every flip raises the sorted vector of scores lexicographically, so the improvement
+//! terminates.
+
+use super::floor::Floor;
+use super::geometry::quality;
+use super::tet_mesh::{TetMesh, edges, faces, is_even};
+
+/// Rings of more tetrahedra than this around an edge are not removed (the dynamic programme is
+/// `O(n³)`, and edges of a Delaunay tetrahedralisation of evenly spaced points have 4 to 7).
+const MAX_RING: usize = 10;
+/// A new tetrahedron must have at least this quality: a floating-point signed volume of `O(ℓ³)`
+/// terms is exact to about `1e-15 ℓ³`, so `q > 1e-9` is decided without doubt (and no flip ever
+/// needs to create a worse cell than that).
+const ROBUST_QUALITY: f64 = 1e-9;
+/// Passes over the tetrahedra below the floor; a pass that flips nothing ends the improvement.
+const MAX_PASSES: usize = 8;
+
+/// A candidate flip: the tetrahedra it removes and those it adds, and their smallest score.
+struct Flip {
+    remove: Vec<usize>,
+    add: Vec<[usize; 4]>,
+    score: f64,
+}
+
+/// The smallest score of the tetrahedra `tets`, `−∞` if one of them is not robustly positive.
+fn min_score(m: &TetMesh, floor: &Floor, tets: &[[usize; 4]]) -> f64 {
+    let mut s = f64::INFINITY;
+    for &t in tets {
+        let x = m.corners(t);
+        if quality(x).is_nan() || quality(x) <= ROBUST_QUALITY {
+            return f64::NEG_INFINITY;
+        }
+        s = s.min(floor.score(x));
+    }
+    s
+}
+
+fn old_score(m: &TetMesh, floor: &Floor, ids: &[usize]) -> f64 {
+    ids.iter().map(|&t| floor.score(m.corners(m.tet(t)))).fold(f64::INFINITY, f64::min)
+}
+
+/// The edge removal of `ab`, if the edge is interior (its ring closes) and the best
+/// triangulation of the ring improves the smallest score.
+fn edge_removal(m: &TetMesh, floor: &Floor, a: usize, b: usize) -> Option<Flip> {
+    let around = m.around_edge(a, b);
+    let n = around.len();
+    if !(3..=MAX_RING).contains(&n) {
+        return None;
+    }
+    // Each tetrahedron (a, b, p, q), positively oriented, links p to q in the ring.
+    let mut next = Vec::with_capacity(n);
+    for &id in &around {
+        let t = m.tet(id);
+        let mut others = t.iter().copied().filter(|&v| v != a && v != b);
+        let (p, q) = (others.next()?, others.next()?);
+        next.push(if is_even(t, [a, b, p, q]) { (p, q) } else { (q, p) });
+    }
+    let mut ring = vec![next[0].0];
+    while ring.len() < n {
+        let last = *ring.last().expect("non-empty");
+        let &(_, q) = next.iter().find(|e| e.0 == last)?;
+        ring.push(q);
+    }
+    let closes = next.iter().any(|e| e == &(ring[n - 1], ring[0]));
+    let distinct = {
+        let mut r = ring.clone();
+        r.sort_unstable();
+        r.dedup();
+        r.len() == n
+    };
+    if !closes || !distinct {
+        return None;
+    }
+    let old = old_score(m, floor, &around);
+    // best[i][k]: the best smallest score of the ring polygon r_i … r_k; split[i][k] its apex.
+    let mut best = vec![vec![f64::INFINITY; n]; n];
+    let mut split = vec![vec![usize::MAX; n]; n];
+    let pair = |i: usize, j: usize, k: usize| [[ring[i], ring[j], ring[k], b], [ring[i], ring[k], ring[j], a]];
+    for len in 2..n {
+        for i in 0..n - len {
+            let k = i + len;
+            best[i][k] = f64::NEG_INFINITY;
+            for j in i + 1..k {
+                let s = best[i][j].min(best[j][k]).min(min_score(m, floor, &pair(i, j, k)));
+                if s > best[i][k] {
+                    best[i][k] = s;
+                    split[i][k] = j;
+                }
+            }
+        }
+    }
+    let score = best[0][n - 1];
+    if score <= old {
+        return None;
+    }
+    let mut add = Vec::with_capacity(2 * (n - 2));
+    let mut stack = vec![(0, n - 1)];
+    while let Some((i, k)) = stack.pop() {
+        if k - i < 2 {
+            continue;
+        }
+        let j = split[i][k];
+        add.extend(pair(i, j, k));
+        stack.push((i, j));
+        stack.push((j, k));
+    }
+    Some(Flip { remove: around, add, score })
+}
+
+/// The 2-3 flip of face `f`, if the face is interior and the flip improves the smallest score.
+fn face_removal(m: &TetMesh, floor: &Floor, f: [usize; 3]) -> Option<Flip> {
+    let &[t1, t2] = m.across(f) else { return None };
+    let apex = |t: usize| m.tet(t).into_iter().find(|v| !f.contains(v)).expect("a tetrahedron has an apex");
+    let (u, w) = (apex(t1), apex(t2));
+    let [p, q, r] = if is_even(m.tet(t1), [f[0], f[1], f[2], u]) { f } else { [f[1], f[0], f[2]] };
+    let add = vec![[p, q, w, u], [q, r, w, u], [r, p, w, u]];
+    let score = min_score(m, floor, &add);
+    let old = old_score(m, floor, &[t1, t2]);
+    (score > old).then_some(Flip { remove: vec![t1, t2], add, score })
+}
+
+/// Flips the tetrahedra that the floor rejects until no flip improves them (at most
+/// [`MAX_PASSES`] passes): for each, the best of the removals of its six edges and of its four
+/// faces. Returns the number of flips made.
+pub fn improve(m: &mut TetMesh, floor: &Floor) -> usize {
+    let mut flips = 0;
+    for _ in 0..MAX_PASSES {
+        let bad: Vec<usize> = m.alive_ids().into_iter().filter(|&t| !floor.accepts(m.corners(m.tet(t)))).collect();
+        let mut made = 0;
+        for id in bad {
+            if !m.is_alive(id) {
+                continue;
+            }
+            let t = m.tet(id);
+            let by_edge = edges(t).into_iter().filter_map(|[a, b]| edge_removal(m, floor, a, b));
+            let by_face = faces(t).into_iter().filter_map(|f| face_removal(m, floor, f));
+            if let Some(flip) = by_edge.chain(by_face).max_by(|x, y| x.score.total_cmp(&y.score)) {
+                flip.remove.iter().for_each(|&t| m.remove(t));
+                flip.add.iter().for_each(|&t| {
+                    m.add(t);
+                });
+                made += 1;
+            }
+        }
+        flips += made;
+        if made == 0 {
+            break;
+        }
+    }
+    flips
+}

@@ -1,0 +1,76 @@
+//! PFEM remeshing in 3D (numerics §10): the particles are re-tetrahedralised by an exact Delaunay
+//! tetrahedralisation (`axiolid-tetrahedralize`, MPL-2.0), the domain is its alpha shape, and
+//! every tetrahedron is lifted above a quality floor by flips or removed.
+//!
+//! | name | kind | what |
+//! |---|---|---|
+//! | `pfem_3d` | remesher | [`pfem_3d::Pfem3d`], parameters [`settings::params`] |
+//!
+//! Files: `merge` (near-duplicate particles), `delaunay` (the tetrahedralisation), `alpha_shape`
+//! (circumradius filter), `floor` (the acceptance criterion), `tet_mesh` (tetrahedra with their
+//! face and vertex incidences), `flips` (edge and face removal), `slivers` (boundary peeling,
+//! removal of what is left below the floor), `locate` (the old cell of a new one), `sets` (node
+//! and facet sets on the new mesh), `assemble` (the result and report), `geometry` (volumes,
+//! circumspheres, dihedral angles, quality), `grid` (bucket grid of points), [`settings`]
+//! (schema), [`pfem_3d`] (the plugin).
+//!
+//! **The boundary** is the alpha shape of the particles at every remesh (the PFEM criterion,
+//! `R < α·h`): there is no constrained Delaunay tetrahedralisation here, so unlike `pfem_2d` the
+//! current boundary is never kept as it is. A particle far from the others is in no kept
+//! tetrahedron and is dropped; a flat face of the body (a lattice plane, a `bed`) comes back as
+//! the same plane.
+//!
+//! **The quality bound after a remesh**: every tetrahedron has positive volume, shape quality
+//! `q = V/(ℓ³/(6√2)) ≥ quality_floor` (`strata::fem::simplex::quality`, `ℓ` the rms edge) and
+//! every dihedral angle `≥ min_dihedral` (defaults 0.1 and 5°; the quality floor alone would
+//! bound the angles only through `sin θ_min ≥ q/(12√3)`). The Delaunay tetrahedralisation of
+//! evenly spaced particles has slivers (four nearly cospherical, nearly coplanar particles:
+//! `q` and `θ_min` near 0 with no short edge): a jittered lattice about 15 % of its tetrahedra,
+//! a lattice perturbed by round-off a flat one on nearly every square it splits differently on
+//! its two sides. They are first flipped (edge removal and 2-3 flips, made only when they raise
+//! the smallest score of the tetrahedra they replace: no particle moves, the volume and the
+//! boundary are kept), which lifts about 95 % of them; the boundary slivers left are peeled (the
+//! alpha shape's hull slivers), and the few inside that no flip lifts are removed, leaving a void
+//! of their volume (at most `q_min ℓ³/(6√2)` each). Both removals are counted
+//! ([`pfem_3d::RemeshCounts`]) and change the report's `measure_after − measure_before`.
+//!
+//! **Sets and provenance.** A particle of a named node or facet set is never merged away; a new
+//! boundary triangle belongs to a facet set when its three nodes are nodes of the set (`sets`).
+//! Every kept particle is `node_source = Some(old)`; no node is inserted. A new tetrahedron takes
+//! its state and block from the old cell containing its centroid, else from the old cell with
+//! the nearest centroid.
+//!
+//! **Not done**: interior insertion and removal to keep the spacing near `h`, free-surface
+//! refinement and coarsening, adaptive spacing, and a general local retriangulation of the
+//! interior slivers that no single flip improves (they are removed as voids).
+
+mod alpha_shape;
+mod assemble;
+mod delaunay;
+mod flips;
+mod floor;
+mod geometry;
+mod grid;
+mod locate;
+mod merge;
+pub mod pfem_3d;
+mod sets;
+pub mod settings;
+mod slivers;
+mod tet_mesh;
+
+use strata::plugin::{Factory, Registry};
+
+/// Registers the remesher `pfem_3d`.
+pub fn register(registry: &mut Registry) {
+    registry.register(
+        "pfem_3d",
+        "PFEM remeshing in 3D (numerics §10): exact Delaunay tetrahedralisation of the particles \
+         (axiolid-tetrahedralize), the alpha shape (tetrahedra with circumradius < alpha·h) as the domain; \
+         particles closer than merge_factor·h merged; every tetrahedron above quality_floor and min_dihedral \
+         (slivers flipped by edge and face removal, boundary slivers peeled, the rest removed; the volume change \
+         is reported). Due every `every` steps or when the smallest cell quality drops below `min_quality`.",
+        settings::params(),
+        Factory::Remesher(Box::new(|p| Ok(Box::new(pfem_3d::Pfem3d::new(settings::Pfem3dSettings::from_params(p)?)?)))),
+    );
+}

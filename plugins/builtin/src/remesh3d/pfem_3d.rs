@@ -1,0 +1,154 @@
+//! The `pfem_3d` remesher: one remesh is
+//! 1. merging of particles closer than `merge_factor·h` (`merge.rs`; never a particle of a
+//!    named set);
+//! 2. the Delaunay tetrahedralisation of the particles (`delaunay.rs`, exact predicates);
+//! 3. the alpha shape: the tetrahedra with circumradius `R < α·h` (`alpha_shape.rs`); particles
+//!    in none of them are dropped;
+//! 4. the floor ([`Floor`]: `q ≥ quality_floor`, `θ_min ≥ min_dihedral`): flips of the
+//!    tetrahedra below it (`flips.rs`), peeling of the boundary slivers left, flips again, and
+//!    removal of what is still below (`slivers.rs`);
+//! 5. the new mesh with provenance, sets and the quality/volume report (`assemble.rs`).
+//!
+//! The volume changes of steps 3 and 4 are counted separately in [`RemeshCounts`]; the report's
+//! `measure_after − measure_before` is their sum.
+
+use super::alpha_shape::alpha_filter;
+use super::assemble::assemble;
+use super::delaunay::delaunay;
+use super::flips::improve;
+use super::floor::Floor;
+use super::geometry::signed_volume;
+use super::locate::SourceLocator;
+use super::merge::merge_close_particles;
+use super::settings::Pfem3dSettings;
+use super::slivers::{peel_boundary_slivers, remove_below_floor};
+use super::tet_mesh::TetMesh;
+use strata::mesh::Mesh;
+use strata::plugin::{Remeshed, Remesher};
+
+/// What one remesh did and how it changed the domain's volume (m³).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RemeshCounts {
+    /// Particles merged into a particle closer than `merge_factor·h`.
+    pub merged: usize,
+    /// Old nodes in no new cell (outside the alpha shape, or only in removed slivers).
+    pub dropped: usize,
+    /// Flips (edge and face removals) made to lift tetrahedra to the floor.
+    pub flips: usize,
+    /// Boundary slivers peeled.
+    pub boundary_slivers: usize,
+    /// Tetrahedra still below the floor after the flips and the peeling, removed (voids).
+    pub slivers_left: usize,
+    /// Volume change from taking the alpha shape instead of the current domain.
+    pub volume_shape: f64,
+    /// Volume change from peeling the boundary slivers (≤ 0).
+    pub volume_boundary_slivers: f64,
+    /// Volume change from removing the tetrahedra left below the floor (≤ 0).
+    pub volume_slivers_left: f64,
+}
+
+/// The 3D PFEM remesher (state: the counts of the last remesh, for diagnostics).
+#[derive(Debug, Clone)]
+pub struct Pfem3d {
+    settings: Pfem3dSettings,
+    last: Option<RemeshCounts>,
+}
+
+impl Pfem3d {
+    /// A remesher with validated settings.
+    pub fn new(settings: Pfem3dSettings) -> Result<Self, String> {
+        settings.validate()?;
+        Ok(Self { settings, last: None })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Pfem3dSettings {
+        &self.settings
+    }
+
+    /// The counts of the last successful remesh.
+    pub fn last_counts(&self) -> Option<RemeshCounts> {
+        self.last
+    }
+
+    /// The tetrahedra of one remesh (over the old node indices) and its counts.
+    fn tetrahedra(&self, mesh: &Mesh) -> Result<(Vec<[usize; 4]>, RemeshCounts), String> {
+        let s = self.settings;
+        let h = s.spacing;
+        let x = &mesh.nodes;
+        let mut counts = RemeshCounts::default();
+        let mut alive = vec![true; x.len()];
+        counts.merged = merge_close_particles(x, &mut alive, &protected_nodes(mesh), s.merge_factor * h);
+        let index: Vec<usize> = (0..x.len()).filter(|&i| alive[i]).collect();
+        let tets: Vec<[usize; 4]> = delaunay(x, &index)?.into_iter().map(|t| t.map(|k| index[k])).collect();
+        let kept = alpha_filter(x, &tets, s.alpha * h);
+        if kept.is_empty() {
+            return Err(format!(
+                "the alpha shape of the {} particles is empty: no Delaunay tetrahedron has a circumradius below \
+                 alpha·spacing = {:e} m (spacing too small for the particle distance)",
+                index.len(),
+                s.alpha * h
+            ));
+        }
+        let volume = |tets: &[[usize; 4]]| tets.iter().map(|t| signed_volume(t.map(|k| x[k]))).sum::<f64>();
+        counts.volume_shape = volume(&kept) - mesh.total_measure(x);
+        let floor: Floor = s.floor();
+        let mut m = TetMesh::new(x, &kept);
+        counts.flips = improve(&mut m, &floor);
+        let (peeled, peeled_volume) = peel_boundary_slivers(&mut m, &floor);
+        counts.flips += improve(&mut m, &floor);
+        let (left, left_volume) = remove_below_floor(&mut m, &floor);
+        (counts.boundary_slivers, counts.volume_boundary_slivers) = (peeled, -peeled_volume);
+        (counts.slivers_left, counts.volume_slivers_left) = (left, -left_volume);
+        Ok((m.alive_tets(), counts))
+    }
+}
+
+/// Old nodes of named node and facet sets (never merged away).
+fn protected_nodes(mesh: &Mesh) -> Vec<bool> {
+    let mut f = vec![false; mesh.n_nodes()];
+    mesh.node_sets.values().flatten().chain(mesh.facet_sets.values().flat_map(|s| s.facets.iter())).for_each(|&n| {
+        if n < f.len() {
+            f[n] = true
+        }
+    });
+    f
+}
+
+impl Remesher for Pfem3d {
+    fn name(&self) -> &str {
+        "pfem_3d"
+    }
+
+    /// Due at every `every`-th step (`step > 0`), or when the smallest quality is below
+    /// `min_quality`.
+    fn is_due(&self, step: usize, min_quality: f64) -> bool {
+        let s = &self.settings;
+        (s.every > 0 && step > 0 && step.is_multiple_of(s.every))
+            || (s.min_quality > 0.0 && min_quality < s.min_quality)
+    }
+
+    fn dimensions(&self) -> &'static [usize] {
+        &[3]
+    }
+
+    fn remesh(&mut self, mesh: &Mesh) -> Result<Remeshed, String> {
+        if mesh.dim != 3 {
+            return Err(format!("pfem_3d remeshes 3D meshes; this mesh is {}D", mesh.dim));
+        }
+        mesh.validate()?;
+        let (tets, mut counts) = self.tetrahedra(mesh)?;
+        if tets.is_empty() {
+            return Err(format!(
+                "no tetrahedron of the remeshed domain reaches the floor (quality {}, dihedral {}°): the particles \
+                 are degenerate (nearly coplanar or coincident)",
+                self.settings.quality_floor, self.settings.min_dihedral
+            ));
+        }
+        let locator = SourceLocator::new(mesh)?;
+        let remeshed = assemble(mesh, &tets, &locator)?;
+        counts.dropped = mesh.n_nodes().saturating_sub(remeshed.mesh.n_nodes() + counts.merged);
+        self.last = Some(counts);
+        Ok(remeshed)
+    }
+}
