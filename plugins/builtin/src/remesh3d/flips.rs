@@ -8,11 +8,15 @@
 //! - **face removal** (2-3 flip): the two tetrahedra `(p, q, r, u)`, `(p, q, r, w)` on an
 //!   interior face become the three around the edge `uw`.
 //!
-//! A flip is made only when every new tetrahedron is positively oriented and the smallest score
-//! ([`Floor::score`]) of the new tetrahedra exceeds that of the old ones. The new ones fill the
-//! same region with the same boundary faces, so a flip keeps the mesh conforming and changes no
-//! volume. Every flip raises the sorted vector of scores lexicographically, so the improvement
-//! terminates.
+//! A flip is valid when every new tetrahedron is positively oriented; it is made when the
+//! smallest score ([`Floor::score`]) of the new tetrahedra exceeds that of the old ones. When no
+//! single flip of a tetrahedron below the floor improves it, pairs are tried: a valid flip of
+//! it followed by a flip of one of the tetrahedra just made (the 4-4 flip is such a pair, and a
+//! flat sliver between two lattice cubes that split their shared square differently needs one),
+//! made when the tetrahedra of the pair's result beat the old ones they replace. The new ones
+//! fill the same region with the same boundary faces, so a flip keeps the mesh conforming and
+//! changes no volume. Every step raises the sorted vector of scores lexicographically, so the
+//! improvement terminates.
 
 use super::floor::Floor;
 use super::geometry::quality;
@@ -28,11 +32,14 @@ const ROBUST_QUALITY: f64 = 1e-9;
 /// Passes over the tetrahedra below the floor; a pass that flips nothing ends the improvement.
 const MAX_PASSES: usize = 8;
 
-/// A candidate flip: the tetrahedra it removes and those it adds, and their smallest score.
+/// A valid flip: the tetrahedra it removes (ids) and those it adds, the smallest score of the
+/// added ones and of the removed ones.
+#[derive(Debug, Clone)]
 struct Flip {
     remove: Vec<usize>,
     add: Vec<[usize; 4]>,
     score: f64,
+    old: f64,
 }
 
 /// The smallest score of the tetrahedra `tets`, `−∞` if one of them is not robustly positive.
@@ -52,8 +59,8 @@ fn old_score(m: &TetMesh, floor: &Floor, ids: &[usize]) -> f64 {
     ids.iter().map(|&t| floor.score(m.corners(m.tet(t)))).fold(f64::INFINITY, f64::min)
 }
 
-/// The edge removal of `ab`, if the edge is interior (its ring closes) and the best
-/// triangulation of the ring improves the smallest score.
+/// The edge removal of `ab` with the best triangulation of its ring, if the edge is interior (its
+/// ring closes) and that triangulation is valid.
 fn edge_removal(m: &TetMesh, floor: &Floor, a: usize, b: usize) -> Option<Flip> {
     let around = m.around_edge(a, b);
     let n = around.len();
@@ -103,7 +110,7 @@ fn edge_removal(m: &TetMesh, floor: &Floor, a: usize, b: usize) -> Option<Flip> 
         }
     }
     let score = best[0][n - 1];
-    if score <= old {
+    if score == f64::NEG_INFINITY {
         return None;
     }
     let mut add = Vec::with_capacity(2 * (n - 2));
@@ -117,10 +124,10 @@ fn edge_removal(m: &TetMesh, floor: &Floor, a: usize, b: usize) -> Option<Flip> 
         stack.push((i, j));
         stack.push((j, k));
     }
-    Some(Flip { remove: around, add, score })
+    Some(Flip { remove: around, add, score, old })
 }
 
-/// The 2-3 flip of face `f`, if the face is interior and the flip improves the smallest score.
+/// The 2-3 flip of face `f`, if the face is interior and the flip is valid.
 fn face_removal(m: &TetMesh, floor: &Floor, f: [usize; 3]) -> Option<Flip> {
     let &[t1, t2] = m.across(f) else { return None };
     let apex = |t: usize| m.tet(t).into_iter().find(|v| !f.contains(v)).expect("a tetrahedron has an apex");
@@ -129,29 +136,81 @@ fn face_removal(m: &TetMesh, floor: &Floor, f: [usize; 3]) -> Option<Flip> {
     let add = vec![[p, q, w, u], [q, r, w, u], [r, p, w, u]];
     let score = min_score(m, floor, &add);
     let old = old_score(m, floor, &[t1, t2]);
-    (score > old).then_some(Flip { remove: vec![t1, t2], add, score })
+    (score > f64::NEG_INFINITY).then_some(Flip { remove: vec![t1, t2], add, score, old })
 }
 
-/// Flips the tetrahedra that the floor rejects until no flip improves them (at most
-/// [`MAX_PASSES`] passes): for each, the best of the removals of its six edges and of its four
-/// faces. Returns the number of flips made.
+/// The valid flips of the edges and faces of tetrahedron `id`.
+fn candidates(m: &TetMesh, floor: &Floor, id: usize) -> Vec<Flip> {
+    let t = m.tet(id);
+    let by_edge = edges(t).into_iter().filter_map(|[a, b]| edge_removal(m, floor, a, b));
+    by_edge.chain(faces(t).into_iter().filter_map(|f| face_removal(m, floor, f))).collect()
+}
+
+/// Makes the flip; returns the ids of the tetrahedra added.
+fn apply(m: &mut TetMesh, flip: &Flip) -> Vec<usize> {
+    flip.remove.iter().for_each(|&t| m.remove(t));
+    flip.add.iter().map(|&t| m.add(t)).collect()
+}
+
+/// Undoes [`apply`]: removes the tetrahedra added and revives those removed.
+fn undo(m: &mut TetMesh, flip: &Flip, added: &[usize]) {
+    added.iter().for_each(|&t| m.remove(t));
+    flip.remove.iter().for_each(|&t| m.revive(t));
+}
+
+/// The best improving pair of flips starting at tetrahedron `id`: a valid first flip, then a flip
+/// of one of the tetrahedra it added, such that the smallest score of the result exceeds that
+/// of the old tetrahedra replaced. Returns the first flip and the index, among the tetrahedra the
+/// first adds, of the one whose flip follows, and that second flip's result, or `None`.
+fn best_pair(m: &mut TetMesh, floor: &Floor, id: usize) -> Option<(Flip, usize, Vec<[usize; 4]>)> {
+    let mut best: Option<(f64, Flip, usize, Vec<[usize; 4]>)> = None;
+    for first in candidates(m, floor, id) {
+        let added = apply(m, &first);
+        for (k, &t) in added.iter().enumerate() {
+            for second in candidates(m, floor, t) {
+                let original = second.remove.iter().filter(|r| !added.contains(r));
+                let old = original.map(|&r| floor.score(m.corners(m.tet(r)))).fold(first.old, f64::min);
+                let kept = added.iter().filter(|a| !second.remove.contains(a));
+                let new = kept.map(|&a| floor.score(m.corners(m.tet(a)))).fold(second.score, f64::min);
+                if new > old && best.as_ref().is_none_or(|b| new - old > b.0) {
+                    best = Some((new - old, first.clone(), k, second.add.clone()));
+                }
+            }
+        }
+        undo(m, &first, &added);
+    }
+    best.map(|(_, first, k, add)| (first, k, add))
+}
+
+/// Improves tetrahedron `id` by the best improving single flip, else the best improving pair.
+/// Returns whether it flipped.
+fn improve_one(m: &mut TetMesh, floor: &Floor, id: usize) -> bool {
+    let single = candidates(m, floor, id).into_iter().filter(|f| f.score > f.old);
+    if let Some(flip) = single.max_by(|x, y| (x.score - x.old).total_cmp(&(y.score - y.old))) {
+        apply(m, &flip);
+        return true;
+    }
+    let Some((first, k, add)) = best_pair(m, floor, id) else { return false };
+    let added = apply(m, &first);
+    let second = candidates(m, floor, added[k]).into_iter().find(|f| f.add == add);
+    match second {
+        Some(second) => {
+            apply(m, &second);
+        }
+        None => undo(m, &first, &added),
+    }
+    true
+}
+
+/// Flips the tetrahedra that the floor rejects until no flip or pair of flips improves them (at
+/// most [`MAX_PASSES`] passes). Returns the number of improvements made.
 pub fn improve(m: &mut TetMesh, floor: &Floor) -> usize {
     let mut flips = 0;
     for _ in 0..MAX_PASSES {
         let bad: Vec<usize> = m.alive_ids().into_iter().filter(|&t| !floor.accepts(m.corners(m.tet(t)))).collect();
         let mut made = 0;
         for id in bad {
-            if !m.is_alive(id) {
-                continue;
-            }
-            let t = m.tet(id);
-            let by_edge = edges(t).into_iter().filter_map(|[a, b]| edge_removal(m, floor, a, b));
-            let by_face = faces(t).into_iter().filter_map(|f| face_removal(m, floor, f));
-            if let Some(flip) = by_edge.chain(by_face).max_by(|x, y| x.score.total_cmp(&y.score)) {
-                flip.remove.iter().for_each(|&t| m.remove(t));
-                flip.add.iter().for_each(|&t| {
-                    m.add(t);
-                });
+            if m.is_alive(id) && improve_one(m, floor, id) {
                 made += 1;
             }
         }

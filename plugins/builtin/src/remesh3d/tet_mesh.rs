@@ -111,6 +111,16 @@ impl<'a> TetMesh<'a> {
         }
     }
 
+    /// Puts the removed tetrahedron `id` back (undoing [`TetMesh::remove`]).
+    pub fn revive(&mut self, id: usize) {
+        if std::mem::replace(&mut self.alive[id], true) {
+            return;
+        }
+        for f in faces(self.tets[id]) {
+            self.face_tets.entry(face_key(f)).or_default().push(id);
+        }
+    }
+
     /// The alive tetrahedra having the face (in any vertex order).
     pub fn across(&self, f: [usize; 3]) -> &[usize] {
         self.face_tets.get(&face_key(f)).map_or(&[], Vec::as_slice)
@@ -158,6 +168,8 @@ mod tests {
         m.remove(1);
         assert!(m.is_boundary_face([0, 1, 2]));
         assert_eq!(m.alive_tets(), vec![[0, 1, 2, 3]]);
+        m.revive(1);
+        assert_eq!(m.across([0, 1, 2]).len(), 2);
         assert!(is_even([0, 1, 2, 3], [1, 0, 3, 2]) && !is_even([0, 1, 2, 3], [1, 0, 2, 3]));
     }
 }
