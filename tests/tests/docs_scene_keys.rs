@@ -1,7 +1,7 @@
 //! The key tables of docs/scenes.md are the scene schema: every table whose header's first cell
 //! ends in "key" lists, in its first column, exactly the fields the serde type of that table
 //! accepts (`strata::scene::schema`, read by `serde_aux::serde_introspection`), and the
-//! `pfem_2d` table exactly the parameters of the registered remesher. A key added to the schema
+//! `pfem_2d` and `pfem_3d` tables exactly the parameters of the registered remeshers. A key added to the schema
 //! without a line in the docs, a documented key the schema dropped, or a new key table without
 //! an entry here fails the test.
 
@@ -76,6 +76,8 @@ fn every_key_table_of_the_scene_docs_is_the_schema() {
     let registry = strata_builtin::builtin_registry();
     let (pfem, _) = registry.get(PluginKind::Remesher, "pfem_2d").expect("pfem_2d is registered");
     let pfem: Vec<&str> = pfem.params.iter().map(|p| p.name).collect();
+    let (pfem3d, _) = registry.get(PluginKind::Remesher, "pfem_3d").expect("pfem_3d is registered");
+    let pfem3d: Vec<&str> = pfem3d.params.iter().map(|p| p.name).collect();
     // (caption starts with, the fields of its type)
     let expected: Vec<(&str, BTreeSet<String>)> = vec![
         ("Top level", fields(serde_introspect::<Scene>())),
@@ -97,6 +99,7 @@ fn every_key_table_of_the_scene_docs_is_the_schema() {
         ("**`remeshing.bodies` entries**", fields(serde_introspect::<RemeshBodySpec>())),
         ("`[tying]` or `[[tying]]`", fields(serde_introspect::<PluginSpec>())),
         ("Remesher: `pfem_2d`", fields(&pfem)),
+        ("Remesher: `pfem_3d`", fields(&pfem3d)),
         ("`[[obstacles]]`", fields(serde_introspect::<ObstacleSpec>())),
         ("`[nozzle]`", fields(serde_introspect::<NozzleSpec>())),
         ("**`[nozzle.layer_bodies]`**", fields(serde_introspect::<LayerBodiesSpec>())),
