@@ -155,6 +155,8 @@ const CASES: &[Case] = &[
     scene("scene_nan_origin.toml", "scene_nan_origin.toml", "`mesh.origin`", "every coordinate must be finite"),
     // The 2D remesher on a 3D mesh (passed `check` and failed at step 2 with status 1).
     scene("scene_pfem_2d_on_3d.toml", "scene_pfem_2d_on_3d.toml", "`remeshing.plugin`", "remeshes 2D meshes only"),
+    // The 3D remesher on a 2D mesh, refused the same way.
+    scene("scene_pfem_3d_on_2d.toml", "scene_pfem_3d_on_2d.toml", "`remeshing.plugin`", "remeshes 3D meshes only"),
     // A mesh too large to allocate (was an out-of-memory abort, status 134): refused from its
     // size estimate before it is built (with --no-size-limit: at most 1e8 cells are allowed).
     scene("scene_huge_mesh.toml", "scene_huge_mesh.toml", "`mesh`: about 2.000e12 cells", "--no-size-limit"),
