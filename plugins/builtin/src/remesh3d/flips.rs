@@ -221,3 +221,64 @@ pub fn improve(m: &mut TetMesh, floor: &Floor) -> usize {
     }
     flips
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::remesh3d::alpha_shape::alpha_filter;
+    use crate::remesh3d::delaunay::delaunay;
+    use crate::remesh3d::geometry::signed_volume;
+    use crate::remesh3d::tet_mesh::face_key;
+    use nalgebra::Vector3;
+    use std::collections::HashMap;
+
+    /// A 5³ lattice perturbed by 1e-9 of its spacing: the alpha shape of its Delaunay
+    /// tetrahedralisation has flat
+    /// slivers; the flips lift most of those inside, keep the volume (the sum of O(500) volumes: 1e-12
+    /// is round-off) and leave a conforming mesh (every face in one or two tetrahedra, the hull
+    /// faces unchanged, every tetrahedron positive).
+    #[test]
+    fn flips_lift_slivers_and_keep_the_mesh() {
+        let mut seed = 12345u64;
+        let mut x = Vec::new();
+        for k in 0..5 {
+            for j in 0..5 {
+                for i in 0..5 {
+                    let mut p = Vector3::new(i as f64, j as f64, k as f64);
+                    for a in 0..3 {
+                        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                        p[a] += 1e-9 * ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+                    }
+                    x.push(p);
+                }
+            }
+        }
+        // The alpha shape first, as in a remesh: it drops the hull's flat tetrahedra (R = ∞).
+        let tets = alpha_filter(&x, &delaunay(&x, &(0..x.len()).collect::<Vec<_>>()).unwrap(), 1.3);
+        let floor = Floor { quality: 0.1, dihedral: 5f64.to_radians() };
+        // Inside: the hull's flat slivers are for the peeling (slivers.rs), no flip touches them.
+        let bad = |m: &TetMesh| {
+            m.alive_ids().into_iter().filter(|&t| !floor.accepts(m.corners(m.tet(t))) && !m.touches_boundary(t)).count()
+        };
+        let volume = |m: &TetMesh| m.alive_tets().iter().map(|t| signed_volume(m.corners(*t))).sum::<f64>();
+        let hull = |m: &TetMesh| {
+            let mut uses: HashMap<[usize; 3], usize> = HashMap::new();
+            for t in m.alive_tets() {
+                for f in faces(t) {
+                    *uses.entry(face_key(f)).or_default() += 1;
+                }
+            }
+            assert!(uses.values().all(|&n| n <= 2), "a face is in three tetrahedra");
+            let mut h: Vec<[usize; 3]> = uses.into_iter().filter(|e| e.1 == 1).map(|e| e.0).collect();
+            h.sort_unstable();
+            h
+        };
+        let mut m = TetMesh::new(&x, &tets);
+        let (bad0, v0, hull0) = (bad(&m), volume(&m), hull(&m));
+        let flips = improve(&mut m, &floor);
+        assert!(flips > 0 && bad(&m) * 4 < bad0, "{bad0} below the floor, {} after {flips} flips", bad(&m));
+        assert!((volume(&m) - v0).abs() < 1e-12);
+        assert_eq!(hull(&m), hull0);
+        assert!(m.alive_tets().iter().all(|t| signed_volume(m.corners(*t)) > 0.0));
+    }
+}
