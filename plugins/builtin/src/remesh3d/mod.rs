@@ -25,11 +25,12 @@
 //! every dihedral angle `≥ min_dihedral` (defaults 0.1 and 5°; the quality floor alone would
 //! bound the angles only through `sin θ_min ≥ q/(12√3)`). The Delaunay tetrahedralisation of
 //! evenly spaced particles has slivers (four nearly cospherical, nearly coplanar particles:
-//! `q` and `θ_min` near 0 with no short edge): a jittered lattice about 15 % of its tetrahedra,
-//! a lattice perturbed by round-off a flat one on nearly every square it splits differently on
-//! its two sides. They are first flipped (edge removal and 2-3 flips, made only when they raise
+//! `q` and `θ_min` near 0 with no short edge): a lattice jittered by 0.1–0.2 h about 8 % of its
+//! tetrahedra below `q = 0.1`, a lattice perturbed by 1e-9 h a flat one on nearly every square
+//! it splits differently on its two sides. They are first flipped (edge removal and 2-3 flips, made only when they raise
 //! the smallest score of the tetrahedra they replace: no particle moves, the volume and the
-//! boundary are kept), which lifts about 95 % of them; the boundary slivers left are peeled (the
+//! boundary are kept), which lifts 90 % (near-degenerate lattices) to all (jittered ones) of
+//! them (`tests/remesh_3d.rs` prints the counts); the boundary slivers left are peeled (the
 //! alpha shape's hull slivers), and the few inside that no flip lifts are removed, leaving a void
 //! of their volume (at most `q_min ℓ³/(6√2)` each). Both removals are counted
 //! ([`pfem_3d::RemeshCounts`]) and change the report's `measure_after − measure_before`.
