@@ -1,5 +1,5 @@
 //! One time step, as a schedule of stages; each stage is a method in its own file that takes
-//! its inputs and returns what it did (docs/architecture.md, "The step"):
+//! its inputs and returns what it did (docs/architecture.md, "One time step"):
 //!
 //! | stage | file | returns |
 //! |---|---|---|

@@ -1,7 +1,5 @@
 //! How a step fails: the kinds of failure ([`StepFailureKind`]), the failure of a step after all
-//! its attempts ([`StepFailure`]) and the advice it carries. Only
-//! [`StepFailureKind::NoEquilibrium`] can be a limit point of a printed structure, and only with
-//! [`LimitPointEvidence`]; the others are numerical failures whatever the run.
+//! its attempts ([`StepFailure`]), which attempt names it ([`decisive`]) and the advice it carries.
 
 use super::failure::LimitPointEvidence;
 use super::newton::NewtonFailure;
