@@ -286,7 +286,10 @@ fn newtonian_dam_break_front_follows_martin_and_moyce() {
 
 /// The accurate run (`a/20`, `Δt = 1 ms`, ≈ 40 s): the same checks (measured: +1.4 % to +3.7 %), and
 /// the normalised arrivals of the two resolutions differ by less than 3 % (measured at most 1.6 %),
-/// which bounds the resolution part of [`ARRIVAL_TOLERANCE`].
+/// which bounds the resolution part of [`ARRIVAL_TOLERANCE`]. Also the resolution of the 3D dam
+/// break (tests/dam_break_3d.rs), `a/6` with `Δt = 3 ms`: its normalised arrivals are within
+/// −2.4 % to +0.8 % of the table and differ from those at `a/20` by less than 4 % (measured at most
+/// 3.6 %, all earlier), the resolution part of that test's tolerance.
 #[test]
 #[ignore = "accurate run, about 45 s: cargo test -p strata-tests --test dam_break -- --ignored"]
 fn refined_dam_break_is_resolved() {
@@ -297,6 +300,13 @@ fn refined_dam_break_is_resolved() {
     for (k, (c, f)) in coarse.normalised_arrivals().iter().zip(fine.normalised_arrivals()).enumerate() {
         let z = TABLE_2_Z[NORMALISATION + 1 + k];
         assert!((c / f - 1.0).abs() < 0.03, "at Z = {z}: T = {c} (a/10) vs {f} (a/20)");
+    }
+    let as_3d = dam_break(6, 3.0e-3);
+    as_3d.print("a/6, dt 3 ms (the resolution of dam_break_3d.rs)");
+    check(&as_3d, A / 6.0);
+    for (k, (c, f)) in as_3d.normalised_arrivals().iter().zip(fine.normalised_arrivals()).enumerate() {
+        let z = TABLE_2_Z[NORMALISATION + 1 + k];
+        assert!((c / f - 1.0).abs() < 0.04, "at Z = {z}: T = {c} (a/6) vs {f} (a/20)");
     }
 }
 
