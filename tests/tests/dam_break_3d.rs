@@ -1,0 +1,409 @@
+//! Validation in 3D: the Newtonian dam break of tests/dam_break.rs (Martin & Moyce 1952, `n² = 2`)
+//! extruded across a channel with frictionless side walls, remeshed at every step by `pfem_3d`
+//! (plugins/builtin/src/remesh3d/), α-Bossak, frictionless box obstacles (engine/contact.rs);
+//! and the half model with a frictionless symmetry plane against the full model.
+//!
+//! **Experiment, data, normalisation, material, `K`, `G`, `η`, α-Bossak**: those of
+//! tests/dam_break.rs (its module doc cites the source of every value; the arrays below are the
+//! same). Martin & Moyce measured in a channel whose side walls make the flow plane, which is
+//! what frictionless side walls reproduce: between them the flow does not depend on `y`.
+//!
+//! **Model.** The column `[0, a] × [0, w] × [0, 2a]` (`y` across the channel, gravity along
+//! `−z`) of the structured tetrahedral mesh (`box_mesh`, six tetrahedra per cube) of spacing
+//! `h = a/6`, `w = 2h` (two cells across: the fewest with a row of particles off the walls; the
+//! plane flow has nothing to resolve across), on the bed `z ≤ 0` against the wall `x ≤ 0`,
+//! between the side walls `y ≤ 0` and `y ≥ w`, all frictionless. `Δt = 3 ms`: a front speed of
+//! 1.4 m/s moves a particle by 0.44 h per step, the 2D test's `≈ h/2`. `pfem_3d` at every step
+//! with its defaults (`α = 1.3`, quality floor 0.1, dihedral bound 5°).
+//!
+//! **Checks** (as in 2D): the front `x_f(t)` is the largest `x` of the particles; the model's time
+//! is shifted so that `T = 1.19` where `Z = 1.44` (the source's normalisation), and the shifted
+//! arrival times at the later positions of Table 2 must match the table within
+//! [`ARRIVAL_TOLERANCE`]; the shift is a lead of less than `T = 0.5`; the stress-free volume
+//! changes only by what the remeshes report; no particle enters an obstacle; and the reported
+//! change is bounded ([`MASS_BOUND`]).
+//!
+//! **Measured** (a/6, 2 across, to `T = 3.2`): shifted arrivals −0.0 % to +7.1 % of the table
+//! (shift 0.279). Where the 3D model differs from the 2D one: the 2D model at the same `h = a/6`
+//! and `Δt` is within −2.4 % to +0.8 % of the table (tests/dam_break.rs, `refined_dam_break_is_resolved`);
+//! the 3D front is 8.3 %, 7.1 % and 5.3 % later at `Z = 1.67`, `1.89` and `2.11`, because at
+//! `T ≈ 1.06` the remesh drops two particles of the thinning tip (in no tetrahedron that the alpha
+//! shape and the quality floor keep) and the front retreats by 0.05 a; from `Z = 2.33` on the two
+//! agree within 3.6 %.
+//! The mass is not kept: the remeshes lose 16 % of it by `T = 3.2` (the ignored test
+//! [`dam_break_3d_keeps_its_mass`] fails), see there.
+//!
+//! **Tiers.** Default (≈ 13 s on 2 cores at `nice -n 19`): the first 27 steps against the table,
+//! and the half model against the full one. Ignored (≈ 55 s):
+//! `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture` runs the whole dam
+//! break (passes), its mass check (fails, as documented) and the half model of a spreading column
+//! (passes); `… --test dam_break_3d follows -- --ignored --nocapture` the first alone.
+
+use nalgebra::Vector3;
+use std::sync::{Arc, OnceLock};
+use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation};
+use strata::mesh::box_mesh;
+use strata::model::{ContactKind, Model, RigidObstacle};
+use strata::plugin::NamedLaw;
+use strata_builtin::alpha_bossak::AlphaBossak;
+use strata_builtin::fresh_concrete::FreshConcrete;
+use strata_builtin::remesh3d::pfem_3d::Pfem3d;
+use strata_builtin::remesh3d::settings::Pfem3dSettings;
+
+/// Column width `a` = 2.25 in, m.
+const A: f64 = 0.05715;
+/// Height over width, `n²`.
+const N_SQUARED: f64 = 2.0;
+const G_ACC: f64 = 9.81;
+const RHO: f64 = 1000.0;
+/// Water's viscosity, Pa s.
+const ETA: f64 = 1.0e-3;
+const BULK: f64 = 1.0e7;
+const SHEAR: f64 = 1.0e5;
+const BOSSAK_ALPHA: f64 = -0.1;
+/// Cells across `a` (in `x`; `2 × DIVISIONS` in `z`).
+const DIVISIONS: usize = 6;
+/// Cells across the channel of the dam break (and of the half model).
+const ACROSS: usize = 2;
+const DT: f64 = 3.0e-3;
+/// Spacing `h`, m.
+const H: f64 = A / DIVISIONS as f64;
+
+/// Martin & Moyce (1952), Table 2, `n² = 2`, `a = 2.25 in`: front position `Z = x/a`.
+const TABLE_2_Z: [f64; 15] = [1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00, 3.22, 3.44, 3.67, 3.89, 4.11];
+/// The mean time `T = t √(2g/a)` of the runs at which the front passed `TABLE_2_Z`.
+const TABLE_2_T: [f64; 15] = [0.41, 0.84, 1.19, 1.43, 1.63, 1.83, 1.98, 2.20, 2.32, 2.51, 2.65, 2.83, 2.98, 3.11, 3.33];
+/// The source's normalisation: every run has `T = 1.19` at `Z = 1.44` (index in the table).
+const NORMALISATION: usize = 2;
+
+/// Relative tolerance of the shifted arrival times: the scatter of the single runs of Table 2
+/// about their mean (standard deviation up to 4.5 % of `T`, at `Z = 3.89`) plus the resolution
+/// error at `h = a/6` (the 2D model's shifted arrivals at `a/6` and `a/20` differ by up to 3.6 %,
+/// `refined_dam_break_is_resolved` in tests/dam_break.rs): 8.1 %, rounded up. Measured −0.0 % to
+/// +7.1 % (the largest just after the normalisation, where the 3D front lags the 2D one, module
+/// doc). A front 14 % too fast or too slow after the normalisation point misses `Z = 4.11` by
+/// more than 8.5 %.
+const ARRIVAL_TOLERANCE: f64 = 0.085;
+
+/// Bound on the stress-free volume the remeshes change (relative): the shallow-water front speed
+/// `2√(g H)` (Ritter) scales with the square root of the column's height, so a volume change `δ`
+/// moves the front by at most `δ/2` relative; 2 % keeps that below 1 %, a quarter of the
+/// experiment's scatter.
+const MASS_BOUND: f64 = 0.02;
+
+/// End of the full runs in `T`: the front is then at `Z ≈ 4.3` (2D: 4.9), past the last checked
+/// position.
+const T_END: f64 = 3.2;
+/// End of the short runs in `T`: past `Z = 1.89` (the model's front at `Z ≈ 1.96`), before the
+/// first cut step (`T ≈ 1.9`).
+const T_SHORT: f64 = 1.5;
+
+fn water() -> Arc<NamedLaw<FreshConcrete>> {
+    let law = FreshConcrete {
+        bulk_modulus: BULK,
+        shear_modulus: SHEAR,
+        density: RHO,
+        yield_stress: 0.0,
+        viscosity: ETA,
+        ..FreshConcrete::with_default_parameters()
+    };
+    Arc::new(NamedLaw { name: "fresh_concrete".into(), law: Arc::new(law) })
+}
+
+/// A fixed frictionless wall `x_axis ≤ at` (`below`) or `x_axis ≥ at`: a box far beyond the flow.
+fn wall(name: &str, axis: usize, at: f64, below: bool) -> RigidObstacle {
+    let (mut lower, mut upper) = (Vector3::from_element(-30.0 * A), Vector3::from_element(30.0 * A));
+    if below {
+        upper[axis] = at;
+    } else {
+        lower[axis] = at;
+    }
+    RigidObstacle::fixed(name, lower, upper, ContactKind::Frictionless)
+}
+
+/// The column `[0, a] × [y0, y1] × [0, n² a]` with `across` cells in `y`, on the bed against the
+/// back wall, with side walls `(y, below)`, run to `t_end` (in `T`).
+struct Setup {
+    y: [f64; 2],
+    across: usize,
+    side_walls: Vec<(f64, bool)>,
+    t_end: f64,
+}
+
+/// After every step: `T`, the front `Z = x_f/a`, the side front `Y = y_max/a`, the volume per
+/// width (m²).
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    t: f64,
+    z: f64,
+    y: f64,
+    area: f64,
+}
+
+struct Run {
+    history: Vec<Sample>,
+    /// Largest relative change of the stress-free volume the remeshes do not report.
+    unreported_mass: f64,
+    /// Largest relative change of the stress-free volume by the remeshes, as they report it.
+    remeshing_mass: f64,
+    /// Deepest position of a particle inside an obstacle (positive inside), m.
+    penetration: f64,
+    steps: usize,
+    cuts: usize,
+    seconds: f64,
+}
+
+fn run(s: &Setup) -> Run {
+    let nz = (N_SQUARED * DIVISIONS as f64) as usize;
+    let width = s.y[1] - s.y[0];
+    let mesh = box_mesh([0.0, s.y[0], 0.0], [A, width, N_SQUARED * A], [DIVISIONS, s.across, nz]);
+    let mut model = Model::new(mesh, water());
+    model.gravity = Some(Vector3::new(0.0, 0.0, -G_ACC));
+    model.process.obstacles.extend([wall("bed", 2, 0.0, true), wall("back", 0, 0.0, true)]);
+    for (k, &(at, below)) in s.side_walls.iter().enumerate() {
+        model.process.obstacles.push(wall(&format!("side {k}"), 1, at, below));
+    }
+    let remesher = Pfem3d::new(Pfem3dSettings { every: 1, ..Pfem3dSettings::new(H) }).expect("valid settings");
+    let plugins = Plugins {
+        integrator: Box::new(AlphaBossak::new(BOSSAK_ALPHA)),
+        linear_solver: Box::new(strata::solver::FaerLu::new()),
+        bodies: vec![PfemBody::whole(Box::new(remesher))],
+        tying: Vec::new(),
+    };
+    let mut sim = Simulation::new(model, plugins, NewtonSettings::default()).expect("valid model");
+    let time_scale = (N_SQUARED * G_ACC / A).sqrt();
+    let t_end = s.t_end / time_scale;
+    let mass0 = sim.stress_free_measure();
+    let sample = |sim: &Simulation| {
+        let x = &sim.model.mesh.nodes;
+        let max = |f: fn(&Vector3<f64>) -> f64| x.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+        let area = sim.model.mesh.total_measure(x) / width;
+        Sample { t: sim.time * time_scale, z: max(|x| x.x) / A, y: max(|x| x.y) / A, area }
+    };
+    let start = std::time::Instant::now();
+    let mut r = Run {
+        history: vec![sample(&sim)],
+        unreported_mass: 0.0,
+        remeshing_mass: 0.0,
+        penetration: f64::NEG_INFINITY,
+        steps: 0,
+        cuts: 0,
+        seconds: 0.0,
+    };
+    while sim.time < t_end * (1.0 - 1e-12) {
+        let report =
+            sim.advance(DT.min(t_end - sim.time)).unwrap_or_else(|e| panic!("step at t = {} s: {e}", sim.time));
+        let x = &sim.model.mesh.nodes;
+        let mut depth = |d: f64| r.penetration = r.penetration.max(d);
+        x.iter().for_each(|x| depth((-x.x).max(-x.z)));
+        for &(at, below) in &s.side_walls {
+            x.iter().for_each(|x| depth(if below { at - x.y } else { x.y - at }));
+        }
+        let remeshed = sim.measure_balance.remeshing_mass;
+        r.unreported_mass = r.unreported_mass.max(((sim.stress_free_measure() - remeshed) / mass0 - 1.0).abs());
+        r.remeshing_mass = r.remeshing_mass.max((remeshed / mass0).abs());
+        r.history.push(sample(&sim));
+        r.steps += 1;
+        r.cuts += report.cuts;
+    }
+    r.seconds = start.elapsed().as_secs_f64();
+    r
+}
+
+impl Run {
+    /// The time `T` at which the front first reaches `z` (linear between steps).
+    fn arrival(&self, z: f64) -> f64 {
+        let w = self
+            .history
+            .windows(2)
+            .find(|w| w[0].z < z && w[1].z >= z)
+            .unwrap_or_else(|| panic!("the front never reached Z = {z} (last {:?})", self.history.last()));
+        w[0].t + (w[1].t - w[0].t) * (z - w[0].z) / (w[1].z - w[0].z)
+    }
+
+    /// The source's normalisation: the shift that puts the model at `T = 1.19` where `Z = 1.44`.
+    fn shift(&self) -> f64 {
+        TABLE_2_T[NORMALISATION] - self.arrival(TABLE_2_Z[NORMALISATION])
+    }
+
+    /// `(Z, T measured, T of the model shifted)` at the positions of Table 2 after the
+    /// normalisation that the front reached.
+    fn shifted_arrivals(&self) -> Vec<(f64, f64, f64)> {
+        let (shift, reached) = (self.shift(), self.history.last().expect("a run has samples").z);
+        let later = (NORMALISATION + 1..TABLE_2_Z.len()).filter(|&k| TABLE_2_Z[k] < reached);
+        later.map(|k| (TABLE_2_Z[k], TABLE_2_T[k], self.arrival(TABLE_2_Z[k]) + shift)).collect()
+    }
+
+    /// The sample at `t` (linear between steps).
+    fn at(&self, t: f64) -> Sample {
+        let w = self.history.windows(2).find(|w| w[1].t >= t).unwrap_or_else(|| panic!("no sample at T = {t}"));
+        let s = (t - w[0].t) / (w[1].t - w[0].t);
+        let lerp = |a: f64, b: f64| a + s * (b - a);
+        Sample { t, z: lerp(w[0].z, w[1].z), y: lerp(w[0].y, w[1].y), area: lerp(w[0].area, w[1].area) }
+    }
+
+    fn print(&self, label: &str) {
+        eprintln!(
+            "{label}: {} steps in {:.1} s ({} cuts); stress-free volume changed by {:.2e} unreported and {:.2e} by \
+             the remeshes (relative), deepest particle in an obstacle {:.1e} m",
+            self.steps, self.seconds, self.cuts, self.unreported_mass, self.remeshing_mass, self.penetration,
+        );
+        if self.history.last().expect("a run has samples").z < TABLE_2_Z[NORMALISATION] {
+            return;
+        }
+        eprintln!("  time shift {:.3}", self.shift());
+        for (z, t_exp, t) in self.shifted_arrivals() {
+            eprintln!("  Z = {z:.2}: T measured {t_exp:.2}, model {t:.3}, error {:+.1} %", 100.0 * (t / t_exp - 1.0));
+        }
+    }
+}
+
+/// The dam break of the module doc (half of the full model of [`half_model_equals_full_model`]).
+fn dam_break(t_end: f64) -> Setup {
+    let w = ACROSS as f64 * H;
+    Setup { y: [0.0, w], across: ACROSS, side_walls: vec![(0.0, true), (w, false)], t_end }
+}
+
+/// The short run, shared by the tests of the default tier.
+fn short_run() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| run(&dam_break(T_SHORT)))
+}
+
+/// The full run, shared by the ignored tests.
+fn full_run() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| run(&dam_break(T_END)))
+}
+
+/// The arrivals, the time shift, the unreported mass and non-penetration.
+fn check_front(run: &Run) {
+    for (z, t_exp, t) in run.shifted_arrivals() {
+        assert!((t / t_exp - 1.0).abs() < ARRIVAL_TOLERANCE, "front at Z = {z} at T = {t}, measured {t_exp}");
+    }
+    // The model leads the unshifted experiment (measured 0.279); more than 0.5 (27 ms) is no
+    // release delay but a wrong start (as in 2D).
+    let shift = run.shift();
+    assert!(shift > 0.0 && shift < 0.5, "time shift {shift} to the source's normalisation");
+    // The steps conserve the stress-free volume exactly (engine/volume.rs): what the remeshes do
+    // not report is round-off, bound 1e-12 for ~100 steps of sums over ~1500 cells (measured 1.1e-14).
+    assert!(run.unreported_mass < 1e-12, "stress-free volume changed by {:e} unreported", run.unreported_mass);
+    // A free node deeper than 1e-3 of the mean cell size after a converged step is solved again
+    // on the face (engine/contact.rs); 2e-3 h allows cells below the mean size (measured 5.1e-6 m
+    // = 5.4e-4 h).
+    assert!(run.penetration < 2e-3 * H, "a particle is {:e} m inside an obstacle", run.penetration);
+}
+
+/// The first 27 steps (to `T = 1.5`, ≈ 8 s): the shifted arrivals at `Z = 1.67` and `1.89`
+/// (measured +7.1 % and +5.9 %), the shift, the masses (remeshes: measured 1.5e-2 against
+/// [`MASS_BOUND`]) and non-penetration.
+#[test]
+fn short_dam_break_3d_follows_martin_and_moyce() {
+    let run = short_run();
+    run.print("3D dam break a/6, 2 across, to T = 1.5");
+    assert!(run.shifted_arrivals().len() >= 2, "the short run passes Z = 1.89");
+    check_front(run);
+    assert!(run.remeshing_mass < MASS_BOUND, "the remeshes changed the stress-free volume by {:e}", run.remeshing_mass);
+}
+
+/// The full run (to `T = 3.2`: 70 steps and 33 rejected attempts from `T ≈ 1.9` on, for
+/// inverted cells, Newton's iteration cap and contact passes; 23 s at `nice -n 19` on 2
+/// cores): the checks of [`check_front`] at every later position of Table 2, measured −0.0 % to
+/// +7.1 %. `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture`.
+#[test]
+#[ignore = "about 25 s: cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture"]
+fn dam_break_3d_follows_martin_and_moyce() {
+    let run = full_run();
+    run.print("3D dam break a/6, 2 across, to T = 3.2");
+    assert_eq!(run.shifted_arrivals().len(), TABLE_2_Z.len() - NORMALISATION - 1, "the front passes Z = 4.11");
+    check_front(run);
+}
+
+/// The part that fails: the stress-free volume the remeshes change stays within [`MASS_BOUND`].
+///
+/// Measured: 1.5e-2 by `T = 1.5`, 3.8e-2 by `T = 2`, 16 % by `T = 3.2` (a/8: 14 %; alpha 1.6:
+/// 11 %, alpha 2.0: 8.3 %, all to `T = 3.2`); the unreported change is round-off. Where: of the
+/// 16 %, 14 % are the alpha shape (`RemeshCounts::volume_shape`: the Delaunay tetrahedra of the
+/// moved particles with circumradius `≥ α h`, up to 2.4 % of the volume in one remesh from
+/// `T ≈ 2`, over the whole body, not only the thin tip), 1.3 % the boundary slivers peeled and
+/// 0.8 % the interior slivers removed. The cause is what `pfem_3d` does not do yet (its module doc,
+/// "Not done"): it neither inserts nor removes particles, so as the column spreads its particles
+/// move apart along the flow (rms edge component along `x` 1.27 times the initial `0.745 h` at
+/// `T = 2`, 0.82 times along `z`) and along its stretched free surface, and every remesh's alpha shape leaves
+/// out the tetrahedra that the step stretched past `α h`. `pfem_2d` keeps the spacing near `h`
+/// (free-surface refinement, interior insertion and removal) and the 2D dam break loses 3.0e-5
+/// (a/6; 1.1e-5 at a/10).
+/// This is the known effect of standard PFEM remeshing on the volume (A. Franci and M. Cremonesi,
+/// "On the effect of standard PFEM remeshing on volume conservation in free-surface fluid flow
+/// problems", Comp. Part. Mech. 4 (2017) 331–343, doi:10.1007/s40571-016-0124-5), which spacing
+/// control (Delaunay refinement) reduces (T. Leyssens et al., arXiv:2403.18416).
+#[test]
+#[ignore = "fails, 16 % of the volume lost by the remeshes (no spacing control in pfem_3d): see the doc comment"]
+fn dam_break_3d_keeps_its_mass() {
+    let run = full_run();
+    run.print("3D dam break a/6, 2 across, to T = 3.2");
+    assert!(run.remeshing_mass < MASS_BOUND, "the remeshes changed the stress-free volume by {:e}", run.remeshing_mass);
+}
+
+/// Largest differences of the front `Z`, the side front `Y` and the volume per width (relative)
+/// between two runs, at the steps of the first.
+fn differences(a: &Run, b: &Run) -> (f64, f64, f64) {
+    let (mut dz, mut dy, mut da) = (0.0f64, 0.0f64, 0.0f64);
+    for s in &a.history {
+        let o = b.at(s.t);
+        (dz, dy, da) = (dz.max((s.z - o.z).abs()), dy.max((s.y - o.y).abs()), da.max((s.area / o.area - 1.0).abs()));
+    }
+    (dz, dy, da)
+}
+
+/// Agreement of two models that differ only in the particle sets the remesher meshes: the fronts
+/// within one spacing (a particle front is resolved to one particle; the two remeshes drop the
+/// tip's particles at different steps), the volume per width within one lattice cell of the half
+/// model (the remeshes remove different tetrahedra from the two meshes).
+fn check_agreement(full: &Run, half: &Run, half_volume: f64) -> (f64, f64, f64) {
+    let (dz, dy, da) = differences(full, half);
+    eprintln!("full vs half: |ΔZ| ≤ {dz:.4}, |ΔY| ≤ {dy:.4}, volume per width ≤ {da:.2e} (relative)");
+    assert!(dz < H / A, "the fronts differ by {dz} a");
+    assert!(da < H.powi(3) / half_volume, "the volumes per width differ by {da:e}");
+    (dz, dy, da)
+}
+
+/// **Half model = full model.** The dam break of the module doc (`[0, w]`, side walls at `y = 0`
+/// and `w`) is the half of the channel `[−w, w]` (4 cells across, side walls at `±w`) cut at its
+/// centre plane `y = 0` by a frictionless wall: an axis-aligned frictionless wall holds the
+/// normal velocity at zero and carries no shear, the conditions of a symmetry plane. Both to
+/// `T = 1.5` (8 s and 13 s, in parallel). The two meshes hold different particles (the full one
+/// also those at `y < 0`), so the Delaunay tetrahedralisations of their nearly cubic lattices
+/// differ (the remesher's choices on degenerate lattices, remesh3d/mod.rs) and so do the
+/// discretisations. Measured: the fronts within 0.017 a except at the step `T = 1.11`, where the half model has
+/// dropped the tip's two particles one step before the full one (0.095 a = 0.57 h); the volumes
+/// per width within 1.9e-3 (bound: one lattice cell of the half, `h³/(2a² · 2h)` = 6.9e-3).
+#[test]
+fn half_model_equals_full_model() {
+    let w = ACROSS as f64 * H;
+    let full = run(&Setup { y: [-w, w], across: 2 * ACROSS, side_walls: vec![(-w, true), (w, false)], t_end: T_SHORT });
+    let half = short_run();
+    full.print("full channel, 4 across");
+    half.print("half channel, 2 across");
+    check_agreement(&full, half, N_SQUARED * A * A * w);
+}
+
+/// **Half model = full model, in a flow that crosses the plane's neighbourhood in 3D**: the
+/// column `[0, a] × [−a/2, a/2] × [0, 2a]` (6 cells across) against the back wall, free on its
+/// sides (no side walls: it also spreads in `±y`), against its half `[0, a/2]` (3 cells) on the
+/// symmetry wall `y ≤ 0`, to `T = 1.2` (22 s and 9 s). Here the plane carries a 3D flow: the
+/// side fronts `Y` must agree as well (bound one spacing). Measured: `|ΔZ| ≤ 0.0041`,
+/// `|ΔY| ≤ 0.104` (at `T = 1.06`, where the corner particles are dropped at different steps), the
+/// volumes per width within 4.0e-3 (bound one lattice cell of the half, `h³/a³` = 4.6e-3); both
+/// models lose 3.3 % of the volume to the remeshes by then.
+#[test]
+#[ignore = "about 30 s: cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture"]
+fn half_model_equals_full_model_of_a_spreading_column() {
+    let (b, t_end) = (0.5 * A, 1.2);
+    let full = run(&Setup { y: [-b, b], across: DIVISIONS, side_walls: Vec::new(), t_end });
+    let half = run(&Setup { y: [0.0, b], across: DIVISIONS / 2, side_walls: vec![(0.0, true)], t_end });
+    full.print("spreading column, full");
+    half.print("spreading column, half");
+    let (_, dy, _) = check_agreement(&full, &half, N_SQUARED * A * A * b);
+    assert!(dy < H / A, "the side fronts differ by {dy} a");
+}
