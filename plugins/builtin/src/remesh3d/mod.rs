@@ -43,7 +43,9 @@
 //!
 //! **Not done**: interior insertion and removal to keep the spacing near `h`, free-surface
 //! refinement and coarsening, adaptive spacing, and a general local retriangulation of the
-//! interior slivers that no single flip improves (they are removed as voids).
+//! interior slivers that no single flip improves (they are removed as voids). Without the
+//! spacing control a spreading flow loses volume to the alpha shape: the 3D dam break loses 16 %
+//! by `T = 3.2`, 14 % of it to `volume_shape` (tests/tests/dam_break_3d.rs).
 
 mod alpha_shape;
 mod assemble;
