@@ -54,6 +54,7 @@ mod flips;
 mod floor;
 mod geometry;
 mod grid;
+mod insertion;
 mod locate;
 mod merge;
 pub mod pfem_3d;

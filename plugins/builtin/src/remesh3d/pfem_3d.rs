@@ -1,6 +1,8 @@
 //! The `pfem_3d` remesher: one remesh is
-//! 1. merging of particles closer than `merge_factor·h` (`merge.rs`; never a particle of a
-//!    named set);
+//! 0. insertion of particles on the edges of the current mesh longer than `insert_factor·h`
+//!    (`insertion.rs`, spacing control);
+//! 1. merging of particles closer than `merge_factor·h` (`merge.rs`; never an old particle of a
+//!    named set, and an inserted particle only ever into an old or earlier one);
 //! 2. the Delaunay tetrahedralisation of the particles (`delaunay.rs`, exact predicates);
 //! 3. the alpha shape: the tetrahedra with circumradius `R < α·h` (`alpha_shape.rs`); particles
 //!    in none of them are dropped;
@@ -18,6 +20,7 @@ use super::delaunay::delaunay;
 use super::flips::improve;
 use super::floor::Floor;
 use super::geometry::signed_volume;
+use super::insertion::{Insertion, insert_on_long_edges};
 use super::locate::SourceLocator;
 use super::merge::merge_close_particles;
 use super::settings::Pfem3dSettings;
@@ -29,7 +32,9 @@ use strata::plugin::{Remeshed, Remesher};
 /// What one remesh did and how it changed the domain's volume (m³).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RemeshCounts {
-    /// Particles merged into a particle closer than `merge_factor·h`.
+    /// Particles inserted on long edges and kept by the merging (before the alpha shape).
+    pub inserted: usize,
+    /// Old particles merged into a particle closer than `merge_factor·h`.
     pub merged: usize,
     /// Old nodes in no new cell (outside the alpha shape, or only in removed slivers).
     pub dropped: usize,
@@ -71,14 +76,19 @@ impl Pfem3d {
         self.last
     }
 
-    /// The tetrahedra of one remesh (over the old node indices) and its counts.
-    fn tetrahedra(&self, mesh: &Mesh) -> Result<(Vec<[usize; 4]>, RemeshCounts), String> {
+    /// The particles of one remesh (old and inserted), its tetrahedra over them and its counts.
+    fn tetrahedra(&self, mesh: &Mesh) -> Result<(Insertion, Vec<[usize; 4]>, RemeshCounts), String> {
         let s = self.settings;
         let h = s.spacing;
-        let x = &mesh.nodes;
+        let points = insert_on_long_edges(mesh, s.insert_factor * h);
+        let x = &points.points;
         let mut counts = RemeshCounts::default();
         let mut alive = vec![true; x.len()];
-        counts.merged = merge_close_particles(x, &mut alive, &protected_nodes(mesh), s.merge_factor * h);
+        let mut protected = protected_nodes(mesh);
+        protected.resize(x.len(), false);
+        merge_close_particles(x, &mut alive, &protected, s.merge_factor * h);
+        counts.merged = alive[..points.n_old].iter().filter(|&&a| !a).count();
+        counts.inserted = alive[points.n_old..].iter().filter(|&&a| a).count();
         let index: Vec<usize> = (0..x.len()).filter(|&i| alive[i]).collect();
         let tets: Vec<[usize; 4]> = delaunay(x, &index)?.into_iter().map(|t| t.map(|k| index[k])).collect();
         let kept = alpha_filter(x, &tets, s.alpha * h);
@@ -91,7 +101,7 @@ impl Pfem3d {
             ));
         }
         let volume = |tets: &[[usize; 4]]| tets.iter().map(|t| signed_volume(t.map(|k| x[k]))).sum::<f64>();
-        counts.volume_shape = volume(&kept) - mesh.total_measure(x);
+        counts.volume_shape = volume(&kept) - mesh.total_measure(&mesh.nodes);
         let floor: Floor = s.floor();
         let mut m = TetMesh::new(x, &kept);
         counts.flips = improve(&mut m, &floor);
@@ -100,7 +110,8 @@ impl Pfem3d {
         let (left, left_volume) = remove_below_floor(&mut m, &floor);
         (counts.boundary_slivers, counts.volume_boundary_slivers) = (peeled, -peeled_volume);
         (counts.slivers_left, counts.volume_slivers_left) = (left, -left_volume);
-        Ok((m.alive_tets(), counts))
+        let tets = m.alive_tets();
+        Ok((points, tets, counts))
     }
 }
 
@@ -137,7 +148,7 @@ impl Remesher for Pfem3d {
             return Err(format!("pfem_3d remeshes 3D meshes; this mesh is {}D", mesh.dim));
         }
         mesh.validate()?;
-        let (tets, mut counts) = self.tetrahedra(mesh)?;
+        let (points, tets, mut counts) = self.tetrahedra(mesh)?;
         if tets.is_empty() {
             return Err(format!(
                 "no tetrahedron of the remeshed domain reaches the floor (quality {}, dihedral {}°): the particles \
@@ -146,8 +157,9 @@ impl Remesher for Pfem3d {
             ));
         }
         let locator = SourceLocator::new(mesh)?;
-        let remeshed = assemble(mesh, &tets, &locator)?;
-        counts.dropped = mesh.n_nodes().saturating_sub(remeshed.mesh.n_nodes() + counts.merged);
+        let remeshed = assemble(mesh, &points, &tets, &locator)?;
+        let kept_old = remeshed.node_source.iter().filter(|s| s.is_some()).count();
+        counts.dropped = mesh.n_nodes().saturating_sub(kept_old + counts.merged);
         self.last = Some(counts);
         Ok(remeshed)
     }

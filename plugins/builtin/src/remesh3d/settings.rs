@@ -16,6 +16,9 @@ pub struct Pfem3dSettings {
     pub every: usize,
     /// Particles closer than `merge_factor·h` are merged (one of them is removed).
     pub merge_factor: f64,
+    /// Edges of the current mesh longer than `insert_factor·h` are split before the
+    /// tetrahedralisation (`insertion.rs`).
+    pub insert_factor: f64,
     /// Every tetrahedron of a remeshed mesh has a quality of at least this.
     pub quality_floor: f64,
     /// Every tetrahedron of a remeshed mesh has dihedral angles of at least this (degrees).
@@ -31,6 +34,7 @@ impl Pfem3dSettings {
             min_quality: 0.0,
             every: 1,
             merge_factor: 0.25,
+            insert_factor: 2.0,
             quality_floor: 0.1,
             min_dihedral: 5.0,
         }
@@ -53,6 +57,7 @@ impl Pfem3dSettings {
             min_quality: p.number("min_quality"),
             every: every as usize,
             merge_factor: p.number("merge_factor"),
+            insert_factor: p.number("insert_factor"),
             quality_floor: p.number("quality_floor"),
             min_dihedral: p.number("min_dihedral"),
         };
@@ -75,6 +80,7 @@ impl Pfem3dSettings {
         within("alpha", self.alpha, ALPHA_MIN, ALPHA_MAX)?;
         within("min_quality", self.min_quality, 0.0, 1.0)?;
         within("merge_factor", self.merge_factor, 0.0, MERGE_MAX)?;
+        within("insert_factor", self.insert_factor, INSERT_MIN, INSERT_MAX)?;
         within("quality_floor", self.quality_floor, 0.0, QUALITY_FLOOR_MAX)?;
         within("min_dihedral", self.min_dihedral, 0.0, DIHEDRAL_MAX)?;
         if self.every == 0 && self.min_quality == 0.0 {
@@ -92,6 +98,14 @@ const ALPHA_MIN: f64 = 0.9;
 const ALPHA_MAX: f64 = 10.0;
 /// `merge_factor` bound: merging removes near-duplicates, not every other particle.
 const MERGE_MAX: f64 = 0.5;
+/// `insert_factor` range: the pieces of a split edge are longer than `insert_factor·h/2`, so from
+/// `1 = 2·MERGE_MAX` on no inserted particle is merged with the ends of its own edge; the
+/// default 2 leaves the edges of the initial lattice (`h`, `√2 h`, `√3 h = 1.73 h`) unsplit and
+/// splits every edge before it reaches `2α h = 2.6 h` (default `α`), the length at which every
+/// tetrahedron containing it has `R ≥ α h` and leaves the alpha shape. Above 10 nothing is split
+/// in practice (such edges are far outside the alpha shape).
+const INSERT_MIN: f64 = 1.0;
+const INSERT_MAX: f64 = 10.0;
 /// `quality_floor` bound: the Delaunay tetrahedra of a cubic lattice have `q ≥ 0.57` and those
 /// of a jittered one many near 0.3; a floor above would remove sound cells by the hundred.
 const QUALITY_FLOOR_MAX: f64 = 0.3;
@@ -125,6 +139,15 @@ pub fn params() -> Vec<ParamSpec> {
         )
         .within(0.0, MERGE_MAX)
         .default_number(d.merge_factor),
+        ParamSpec::number(
+            "insert_factor",
+            "1",
+            "before the tetrahedralisation, every edge of the current mesh longer than this times h is split into \
+             equal parts of at most this times h, new particles interpolated linearly along it (spacing control; the \
+             initial lattice's longest edge is 1.73 h)",
+        )
+        .within(INSERT_MIN, INSERT_MAX)
+        .default_number(d.insert_factor),
         ParamSpec::number(
             "quality_floor",
             "1",
