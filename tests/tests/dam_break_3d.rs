@@ -131,13 +131,14 @@ struct Setup {
 }
 
 /// After every step: `T`, the front `Z = x_f/a`, the side front `Y = y_max/a`, the volume per
-/// width (m²).
+/// width (m²), the stress-free volume changed by the remeshes so far (relative).
 #[derive(Debug, Clone, Copy)]
 struct Sample {
     t: f64,
     z: f64,
     y: f64,
     area: f64,
+    remeshed: f64,
 }
 
 struct Run {
@@ -178,7 +179,8 @@ fn run(s: &Setup) -> Run {
         let x = &sim.model.mesh.nodes;
         let max = |f: fn(&Vector3<f64>) -> f64| x.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
         let area = sim.model.mesh.total_measure(x) / width;
-        Sample { t: sim.time * time_scale, z: max(|x| x.x) / A, y: max(|x| x.y) / A, area }
+        let remeshed = sim.measure_balance.remeshing_mass / mass0;
+        Sample { t: sim.time * time_scale, z: max(|x| x.x) / A, y: max(|x| x.y) / A, area, remeshed }
     };
     let start = std::time::Instant::now();
     let mut r = Run {
@@ -239,7 +241,8 @@ impl Run {
         let w = self.history.windows(2).find(|w| w[1].t >= t).unwrap_or_else(|| panic!("no sample at T = {t}"));
         let s = (t - w[0].t) / (w[1].t - w[0].t);
         let lerp = |a: f64, b: f64| a + s * (b - a);
-        Sample { t, z: lerp(w[0].z, w[1].z), y: lerp(w[0].y, w[1].y), area: lerp(w[0].area, w[1].area) }
+        let (z, y, area) = (lerp(w[0].z, w[1].z), lerp(w[0].y, w[1].y), lerp(w[0].area, w[1].area));
+        Sample { t, z, y, area, remeshed: lerp(w[0].remeshed, w[1].remeshed) }
     }
 
     fn print(&self, label: &str) {
@@ -248,7 +251,12 @@ impl Run {
              the remeshes (relative), deepest particle in an obstacle {:.1e} m",
             self.steps, self.seconds, self.cuts, self.unreported_mass, self.remeshing_mass, self.penetration,
         );
-        if self.history.last().expect("a run has samples").z < TABLE_2_Z[NORMALISATION] {
+        let last = self.history.last().expect("a run has samples");
+        let times = [1.5, 2.0, T_END].into_iter().filter(|&t| t <= last.t * (1.0 + 1e-9));
+        for t in times {
+            eprintln!("  T = {t}: volume changed by the remeshes {:+.2e} (relative)", self.at(t.min(last.t)).remeshed);
+        }
+        if last.z < TABLE_2_Z[NORMALISATION] {
             return;
         }
         eprintln!("  time shift {:.3}", self.shift());

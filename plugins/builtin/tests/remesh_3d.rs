@@ -215,8 +215,23 @@ fn cells_take_state_and_block_from_the_cell_containing_their_centroid() {
         assert!(l.iter().all(|&v| v >= -1e-12), "cell {c}: centroid outside its source {source}: {l:?}");
         assert_eq!(out.mesh.cell_block[c], mesh.cell_block[source]);
     }
-    for (new, old) in out.node_source.iter().enumerate() {
-        assert_eq!(out.mesh.nodes[new], mesh.nodes[old.unwrap()], "kept particles do not move");
+    assert_provenance(&mesh, &out);
+}
+
+/// Kept particles do not move (`node_source = Some(old)`, no parents); an inserted one
+/// (`None`) lies where its two parents' weights (summing to 1 to round-off, 1e-15) put it
+/// (round-off of two terms of O(1): 1e-14).
+fn assert_provenance(mesh: &Mesh, out: &Remeshed) {
+    for (n, parents) in out.node_parents.iter().enumerate() {
+        match out.node_source[n] {
+            Some(old) => assert!(parents.is_empty() && out.mesh.nodes[n] == mesh.nodes[old], "node {n} moved"),
+            None => {
+                assert_eq!(parents.len(), 2);
+                assert!((parents.iter().map(|p| p.1).sum::<f64>() - 1.0).abs() < 1e-15);
+                let x: Vector3<f64> = parents.iter().map(|&(p, w)| w * mesh.nodes[p]).sum();
+                assert!((x - out.mesh.nodes[n]).norm() < 1e-14, "node {n} off its edge");
+            }
+        }
     }
 }
 
@@ -276,4 +291,37 @@ fn remesh_time() {
             r.last_counts().unwrap()
         );
     }
+}
+
+/// (h) Spacing control: the box `[0, 4.4] × [0, 2] × [0, 2]` (`h = 1`) of `2 × 2 × 2` cells of
+/// `2.2 × 1 × 1` (a lattice stretched along `x` by a flow). Every cell of it has `R ≥ 1.31 h`,
+/// above `α h = 1.3 h`: without insertion (`insert_factor` 10) the alpha shape keeps nothing of
+/// it. With the default `insert_factor` 2 the edges along `x` (2.2) and the diagonals through
+/// them are split; the new particles lie in the old (convex) domain, which is their convex hull
+/// too, so the remesh keeps the volume to round-off ([`VOLUME_TOL`]) and every new node is an
+/// old one or interpolated from the two ends of its edge (weights summing to 1).
+#[test]
+fn insertion_keeps_a_stretched_lattice() {
+    let mesh = box_mesh([0.0; 3], [4.4, 2.0, 2.0], [2, 2, 2]);
+    let unsplit =
+        Pfem3d::new(Pfem3dSettings { insert_factor: 10.0, ..Pfem3dSettings::new(1.0) }).unwrap().remesh(&mesh);
+    assert!(
+        unsplit.is_err_and(|e| e.contains("alpha shape")),
+        "no cell of the stretched lattice is in the alpha shape"
+    );
+    let mut r = remesher(1.0);
+    let out = r.remesh(&mesh).unwrap();
+    let counts = r.last_counts().unwrap();
+    assert!(counts.inserted > 0, "{counts:?}");
+    assert!(
+        (volume(&out.mesh) - volume(&mesh)).abs() < VOLUME_TOL,
+        "volume {} of {}",
+        volume(&out.mesh),
+        volume(&mesh)
+    );
+    assert_volume_accounted(&mesh, &out, &r);
+    assert_floor(&out, r.settings());
+    assert_provenance(&mesh, &out);
+    out.mesh.validate().unwrap();
+    println!("stretched lattice: {} cells, counts {counts:?}", out.mesh.n_cells());
 }
