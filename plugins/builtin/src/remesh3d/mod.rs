@@ -6,9 +6,9 @@
 //! |---|---|---|
 //! | `pfem_3d` | remesher | [`pfem_3d::Pfem3d`], parameters [`settings::params`] |
 //!
-//! Files: `merge` (near-duplicate particles), `delaunay` (the tetrahedralisation), `alpha_shape`
-//! (circumradius filter), `floor` (the acceptance criterion), `tet_mesh` (tetrahedra with their
-//! face and vertex incidences), `flips` (edge and face removal), `slivers` (boundary peeling,
+//! Files: `insertion` (spacing control: particles on long edges), `merge` (near-duplicate
+//! particles), `delaunay` (the tetrahedralisation), `alpha_shape` (circumradius filter), `floor`
+//! (the acceptance criterion), `tet_mesh` (tetrahedra with their face and vertex incidences), `flips` (edge and face removal), `slivers` (boundary peeling,
 //! removal of what is left below the floor), `locate` (the old cell of a new one), `sets` (node
 //! and facet sets on the new mesh), `assemble` (the result and report), `geometry` (volumes,
 //! circumspheres, dihedral angles, quality), `grid` (bucket grid of points), [`settings`]
@@ -35,17 +35,28 @@
 //! of their volume (at most `q_min ℓ³/(6√2)` each). Both removals are counted
 //! ([`pfem_3d::RemeshCounts`]) and change the report's `measure_after − measure_before`.
 //!
-//! **Sets and provenance.** A particle of a named node or facet set is never merged away; a new
-//! boundary triangle belongs to a facet set when its three nodes are nodes of the set (`sets`).
-//! Every kept particle is `node_source = Some(old)`; no node is inserted. A new tetrahedron takes
-//! its state and block from the old cell containing its centroid, else from the old cell with
-//! the nearest centroid.
+//! **Spacing control** (`insertion`): before the tetrahedralisation every edge of the current
+//! mesh longer than `insert_factor·h` (default 2) is split into equal parts of at most that
+//! length. The current mesh's edges lie in the current domain, so the new particles fill the
+//! gaps a spreading flow opens without moving the boundary; the alpha shape of the old particles
+//! alone drops every tetrahedron the step stretched past `R = α h` (an edge of `2α h` suffices).
+//! They are merged like the others (`merge_factor·h`), after every old particle, so an inserted
+//! particle never removes an old one.
 //!
-//! **Not done**: interior insertion and removal to keep the spacing near `h`, free-surface
-//! refinement and coarsening, adaptive spacing, and a general local retriangulation of the
-//! interior slivers that no single flip improves (they are removed as voids). Without the
-//! spacing control a spreading flow loses volume to the alpha shape: the 3D dam break loses 16 %
-//! by `T = 3.2`, 14 % of it to `volume_shape` (tests/tests/dam_break_3d.rs).
+//! **Sets and provenance.** An old particle of a named node or facet set is never merged away; a
+//! particle inserted on an edge of a set's surface (a facet of a facet set; a boundary triangle of
+//! the node set's nodes) joins the set, and an edge joining two members of a set off its surface
+//! is not split; a new boundary triangle belongs to a facet set when its three nodes are nodes of
+//! the set (`sets`). Every kept particle is `node_source = Some(old)`; an inserted one is `None`
+//! with `node_parents = [(a, 1 − s), (b, s)]`, linear interpolation along its edge `a + s (b − a)`.
+//! A new tetrahedron takes its state and block from the old cell containing its centroid, else
+//! from the old cell with the nearest centroid.
+//!
+//! **Not done**: removal of particles where the flow compresses them (only the merging below
+//! `merge_factor·h`), free-surface refinement and coarsening, adaptive spacing, and a general
+//! local retriangulation of the interior slivers that no single flip improves (they are removed as
+//! voids). With the insertion the 3D dam break loses 1.9 % of its volume to the remeshes by
+//! `T = 3.2` (without: 16 %, tests/tests/dam_break_3d.rs).
 
 mod alpha_shape;
 mod assemble;
@@ -71,7 +82,8 @@ pub fn register(registry: &mut Registry) {
         "pfem_3d",
         "PFEM remeshing in 3D (numerics §10): exact Delaunay tetrahedralisation of the particles \
          (axiolid-tetrahedralize), the alpha shape (tetrahedra with circumradius < alpha·h) as the domain; \
-         particles closer than merge_factor·h merged; every tetrahedron above quality_floor and min_dihedral \
+         particles inserted on the current mesh's edges longer than insert_factor·h; particles closer than \
+         merge_factor·h merged; every tetrahedron above quality_floor and min_dihedral \
          (slivers flipped by edge and face removal, boundary slivers peeled, the rest removed; the volume change \
          is reported). Due every `every` steps or when the smallest cell quality drops below `min_quality`.",
         settings::params(),
