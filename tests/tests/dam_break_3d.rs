@@ -23,21 +23,17 @@
 //! changes only by what the remeshes report; no particle enters an obstacle; and the reported
 //! change is bounded ([`MASS_BOUND`]).
 //!
-//! **Measured** (a/6, 2 across, to `T = 3.2`): shifted arrivals −0.0 % to +7.1 % of the table
-//! (shift 0.279). Where the 3D model differs from the 2D one: the 2D model at the same `h = a/6`
-//! and `Δt` is within −2.4 % to +0.8 % of the table (tests/dam_break.rs, `refined_dam_break_is_resolved`);
-//! the 3D front is 8.3 %, 7.1 % and 5.3 % later at `Z = 1.67`, `1.89` and `2.11`, because at
-//! `T ≈ 1.06` the remesh drops two particles of the thinning tip (in no tetrahedron that the alpha
-//! shape and the quality floor keep) and the front retreats by 0.05 a; from `Z = 2.33` on the two
-//! agree within 3.6 %.
-//! The mass is not kept: the remeshes lose 16 % of it by `T = 3.2` (the ignored test
-//! [`dam_break_3d_keeps_its_mass`] fails), see there.
+//! **Measured** (a/6, 2 across, to `T = 3.2`): shifted arrivals −4.6 % to +0.6 % of the table
+//! (shift 0.279); the 2D model at the same `h = a/6` and `Δt` is within −2.4 % to +0.8 %
+//! (tests/dam_break.rs, `refined_dam_break_is_resolved`). The remeshes change the volume by
+//! −1.9 % by `T = 3.2` ([`dam_break_3d_keeps_its_mass`], bound 2 %), thanks to `pfem_3d`'s
+//! spacing control (particles inserted on the long edges of the current mesh); without it the
+//! volume fell by 16 % and the thinned front lagged the 2D one by up to 8.3 %.
 //!
 //! **Tiers.** Default (≈ 13 s on 2 cores at `nice -n 19`): the first 27 steps against the table,
 //! and the half model against the full one. Ignored (≈ 55 s):
 //! `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture` runs the whole dam
-//! break (passes), its mass check (fails, as documented) and the half model of a spreading column
-//! (passes); `… --test dam_break_3d follows -- --ignored --nocapture` the first alone.
+//! break, its mass check and the half model of a spreading column (all pass); `… --test dam_break_3d follows -- --ignored --nocapture` the first alone.
 
 use nalgebra::Vector3;
 use std::sync::{Arc, OnceLock};
@@ -79,9 +75,8 @@ const NORMALISATION: usize = 2;
 /// Relative tolerance of the shifted arrival times: the scatter of the single runs of Table 2
 /// about their mean (standard deviation up to 4.5 % of `T`, at `Z = 3.89`) plus the resolution
 /// error at `h = a/6` (the 2D model's shifted arrivals at `a/6` and `a/20` differ by up to 3.6 %,
-/// `refined_dam_break_is_resolved` in tests/dam_break.rs): 8.1 %, rounded up. Measured −0.0 % to
-/// +7.1 % (the largest just after the normalisation, where the 3D front lags the 2D one, module
-/// doc). A front 14 % too fast or too slow after the normalisation point misses `Z = 4.11` by
+/// `refined_dam_break_is_resolved` in tests/dam_break.rs): 8.1 %, rounded up. Measured −4.6 % to
+/// +0.6 % (the largest at `Z = 2.11`). A front 14 % too fast or too slow after the normalisation point misses `Z = 4.11` by
 /// more than 8.5 %.
 const ARRIVAL_TOLERANCE: f64 = 0.085;
 
@@ -94,8 +89,7 @@ const MASS_BOUND: f64 = 0.02;
 /// End of the full runs in `T`: the front is then at `Z ≈ 4.3` (2D: 4.9), past the last checked
 /// position.
 const T_END: f64 = 3.2;
-/// End of the short runs in `T`: past `Z = 1.89` (the model's front at `Z ≈ 1.96`), before the
-/// first cut step (`T ≈ 1.9`).
+/// End of the short runs in `T`: past `Z = 2.11` (27 steps, none cut).
 const T_SHORT: f64 = 1.5;
 
 fn water() -> Arc<NamedLaw<FreshConcrete>> {
@@ -302,22 +296,21 @@ fn check_front(run: &Run) {
     assert!(run.penetration < 2e-3 * H, "a particle is {:e} m inside an obstacle", run.penetration);
 }
 
-/// The first 27 steps (to `T = 1.5`, ≈ 8 s): the shifted arrivals at `Z = 1.67` and `1.89`
-/// (measured +7.1 % and +5.9 %), the shift, the masses (remeshes: measured 1.5e-2 against
+/// The first 27 steps (to `T = 1.5`, ≈ 11 s): the shifted arrivals at `Z = 1.67` to `2.11`
+/// (measured −2.1 %, −3.2 %, −4.6 %), the shift, the masses (remeshes: measured 1.1e-3 against
 /// [`MASS_BOUND`]) and non-penetration.
 #[test]
 fn short_dam_break_3d_follows_martin_and_moyce() {
     let run = short_run();
     run.print("3D dam break a/6, 2 across, to T = 1.5");
-    assert!(run.shifted_arrivals().len() >= 2, "the short run passes Z = 1.89");
+    assert!(run.shifted_arrivals().len() >= 3, "the short run passes Z = 2.11");
     check_front(run);
     assert!(run.remeshing_mass < MASS_BOUND, "the remeshes changed the stress-free volume by {:e}", run.remeshing_mass);
 }
 
-/// The full run (to `T = 3.2`: 70 steps and 33 rejected attempts from `T ≈ 1.9` on, for
-/// inverted cells, Newton's iteration cap and contact passes; 23 s at `nice -n 19` on 2
-/// cores): the checks of [`check_front`] at every later position of Table 2, measured −0.0 % to
-/// +7.1 %. `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture`.
+/// The full run (to `T = 3.2`: 60 steps and 8 rejected attempts, for inverted cells, Newton's
+/// iteration cap and contact passes; 19 s at `nice -n 10` on 2 cores): the checks of
+/// [`check_front`] at every later position of Table 2, measured −4.6 % to +0.6 %. `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture`.
 #[test]
 #[ignore = "about 25 s: cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture"]
 fn dam_break_3d_follows_martin_and_moyce() {
@@ -327,26 +320,26 @@ fn dam_break_3d_follows_martin_and_moyce() {
     check_front(run);
 }
 
-/// The part that fails: the stress-free volume the remeshes change stays within [`MASS_BOUND`].
+/// The stress-free volume the remeshes change stays within [`MASS_BOUND`].
 ///
-/// Measured: 1.5e-2 by `T = 1.5`, 3.8e-2 by `T = 2`, 16 % by `T = 3.2` (a/8: 14 %; alpha 1.6:
-/// 11 %, alpha 2.0: 8.3 %, all to `T = 3.2`); the unreported change is round-off. Where: of the
-/// 16 %, 14 % are the alpha shape (`RemeshCounts::volume_shape`: the Delaunay tetrahedra of the
-/// moved particles with circumradius `≥ α h`, up to 2.4 % of the volume in one remesh from
-/// `T ≈ 2`, over the whole body, not only the thin tip), 1.3 % the boundary slivers peeled and
-/// 0.8 % the interior slivers removed. The cause is what `pfem_3d` does not do yet (its module doc,
-/// "Not done"): it neither inserts nor removes particles, so as the column spreads its particles
-/// move apart along the flow (rms edge component along `x` 1.27 times the initial `0.745 h` at
-/// `T = 2`, 0.82 times along `z`) and along its stretched free surface, and every remesh's alpha shape leaves
-/// out the tetrahedra that the step stretched past `α h`. `pfem_2d` keeps the spacing near `h`
-/// (free-surface refinement, interior insertion and removal) and the 2D dam break loses 3.0e-5
-/// (a/6; 1.1e-5 at a/10).
+/// Measured (change by the remeshes, relative): −1.1e-3 at `T = 1.5`, −7.5e-3 at `T = 2`,
+/// −1.85e-2 at `T = 3.2` (largest magnitude 1.85e-2, the bound 2e-2); the unreported change is
+/// round-off. Without spacing control (`insert_factor` 10, nothing split) it was −1.5e-2,
+/// −3.8e-2 and −16 %: the particles move apart along the flow and its stretched free surface, and
+/// every remesh's alpha shape left out the tetrahedra the step stretched past `α h`. With the
+/// default `insert_factor` 2, 81 particles are inserted on the long edges of the current mesh
+/// over the 59 remeshes (7 merged, 1 dropped); of the geometric change left (2.3e-6 m³, 1.85 %),
+/// 1.1 % is the alpha shape (`RemeshCounts::volume_shape`: tetrahedra with `R ≥ α h` though
+/// no edge is longer than `2 h`, flat ones at the free surface), 0.2 % the boundary slivers peeled
+/// and 0.5 % the interior slivers removed (voids). `insert_factor` 1.8 gives −5.3e-3, −6.9e-3,
+/// −1.3e-2 (more insertion early, more boundary slivers). `pfem_2d` also removes particles and
+/// refines the free surface, and the 2D dam break loses 3.0e-5 (a/6; 1.1e-5 at a/10).
 /// This is the known effect of standard PFEM remeshing on the volume (A. Franci and M. Cremonesi,
 /// "On the effect of standard PFEM remeshing on volume conservation in free-surface fluid flow
 /// problems", Comp. Part. Mech. 4 (2017) 331–343, doi:10.1007/s40571-016-0124-5), which spacing
 /// control (Delaunay refinement) reduces (T. Leyssens et al., arXiv:2403.18416).
 #[test]
-#[ignore = "fails, 16 % of the volume lost by the remeshes (no spacing control in pfem_3d): see the doc comment"]
+#[ignore = "about 25 s: cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture"]
 fn dam_break_3d_keeps_its_mass() {
     let run = full_run();
     run.print("3D dam break a/6, 2 across, to T = 3.2");
@@ -383,9 +376,8 @@ fn check_agreement(full: &Run, half: &Run, half_volume: f64) -> (f64, f64, f64) 
 /// `T = 1.5` (8 s and 13 s, in parallel). The two meshes hold different particles (the full one
 /// also those at `y < 0`), so the Delaunay tetrahedralisations of their nearly cubic lattices
 /// differ (the remesher's choices on degenerate lattices, remesh3d/mod.rs) and so do the
-/// discretisations. Measured: the fronts within 0.017 a except at the step `T = 1.11`, where the half model has
-/// dropped the tip's two particles one step before the full one (0.095 a = 0.57 h); the volumes
-/// per width within 1.9e-3 (bound: one lattice cell of the half, `h³/(2a² · 2h)` = 6.9e-3).
+/// discretisations. Measured: the fronts within 0.033 a (0.2 h), the volumes per width within
+/// 2.2e-4 (bound: one lattice cell of the half, `h³/(2a² · 2h)` = 6.9e-3).
 #[test]
 fn half_model_equals_full_model() {
     let w = ACROSS as f64 * H;
@@ -400,10 +392,10 @@ fn half_model_equals_full_model() {
 /// column `[0, a] × [−a/2, a/2] × [0, 2a]` (6 cells across) against the back wall, free on its
 /// sides (no side walls: it also spreads in `±y`), against its half `[0, a/2]` (3 cells) on the
 /// symmetry wall `y ≤ 0`, to `T = 1.2` (22 s and 9 s). Here the plane carries a 3D flow: the
-/// side fronts `Y` must agree as well (bound one spacing). Measured: `|ΔZ| ≤ 0.0041`,
-/// `|ΔY| ≤ 0.104` (at `T = 1.06`, where the corner particles are dropped at different steps), the
-/// volumes per width within 4.0e-3 (bound one lattice cell of the half, `h³/a³` = 4.6e-3); both
-/// models lose 3.3 % of the volume to the remeshes by then.
+/// side fronts `Y` must agree as well (bound one spacing). Measured: `|ΔZ| ≤ 0.012`,
+/// `|ΔY| ≤ 0.032`, the volumes per width within 7.8e-4 (bound one lattice cell of the half,
+/// `h³/a³` = 4.6e-3); the remeshes change the volume by 1.6e-3 (full) and 1.9e-3 (half) by then
+/// (3.3 % without spacing control).
 #[test]
 #[ignore = "about 30 s: cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture"]
 fn half_model_equals_full_model_of_a_spreading_column() {
