@@ -325,3 +325,32 @@ fn insertion_keeps_a_stretched_lattice() {
     out.mesh.validate().unwrap();
     println!("stretched lattice: {} cells, counts {counts:?}", out.mesh.n_cells());
 }
+
+/// Merging with inserted particles: an old particle of a named set placed 0.05 h from the
+/// midpoint of a split edge of the stretched lattice of [`insertion_keeps_a_stretched_lattice`]
+/// stays (with its set), the midpoint is merged away (one particle fewer inserted, no old one
+/// merged), and no two nodes of the new mesh are closer than `merge_factor·h`.
+#[test]
+fn an_inserted_particle_never_removes_a_set_particle() {
+    let mut mesh = box_mesh([0.0; 3], [4.4, 2.0, 2.0], [2, 2, 2]);
+    let mut r = remesher(1.0);
+    r.remesh(&mesh).unwrap();
+    let alone = r.last_counts().unwrap().inserted;
+    let probe = mesh.n_nodes();
+    mesh.nodes.push(Vector3::new(1.1, 1.05, 1.0));
+    mesh.node_sets.insert("probe".into(), vec![probe]);
+    let out = r.remesh(&mesh).unwrap();
+    let counts = r.last_counts().unwrap();
+    assert_eq!((counts.merged, counts.inserted), (0, alone - 1), "{counts:?}");
+    let kept = out.node_source.iter().position(|&s| s == Some(probe)).expect("the set particle is kept");
+    assert_eq!(out.mesh.node_sets["probe"], [kept]);
+    let x = &out.mesh.nodes;
+    for i in 0..x.len() {
+        for j in 0..i {
+            assert!(
+                (x[i] - x[j]).norm() >= r.settings().merge_factor,
+                "nodes {i} and {j} closer than the merge distance"
+            );
+        }
+    }
+}
