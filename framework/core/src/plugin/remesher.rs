@@ -15,6 +15,21 @@ pub struct RemeshReport {
     pub measure_after: f64,
 }
 
+impl RemeshReport {
+    /// The report of a remesh from `old` to `new`: the smallest and mean quality of the new cells
+    /// ([`crate::fem::simplex::quality`]; NaN mean without cells) and both domain measures.
+    pub fn between(old: &Mesh, new: &Mesh) -> Self {
+        let q: Vec<f64> =
+            (0..new.n_cells()).map(|c| crate::fem::simplex::quality(new.dim, new.cell(c), &new.nodes)).collect();
+        Self {
+            min_quality: q.iter().copied().fold(f64::INFINITY, f64::min),
+            mean_quality: q.iter().sum::<f64>() / q.len() as f64,
+            measure_before: old.total_measure(&old.nodes),
+            measure_after: new.total_measure(&new.nodes),
+        }
+    }
+}
+
 /// The outcome of a remesh: a new mesh over (a superset or subset of) the particles, with the
 /// provenance the engine needs to carry nodal and stress-point data across.
 #[derive(Debug, Clone)]

@@ -7,7 +7,6 @@ use super::locate::CellLocator;
 use super::provenance::{Origin, Work};
 use super::sets::rebuild_sets;
 use nalgebra::Vector3;
-use strata::fem::simplex::quality;
 use strata::mesh::Mesh;
 use strata::plugin::{RemeshReport, Remeshed};
 
@@ -73,12 +72,6 @@ pub fn assemble(
         facet_sets,
         topology_version: old.topology_version,
     };
-    let q: Vec<f64> = (0..mesh.n_cells()).map(|c| quality(2, mesh.cell(c), &mesh.nodes)).collect();
-    let report = RemeshReport {
-        min_quality: q.iter().copied().fold(f64::INFINITY, f64::min),
-        mean_quality: q.iter().sum::<f64>() / q.len() as f64,
-        measure_before: old.total_measure(&old.nodes),
-        measure_after: mesh.total_measure(&mesh.nodes),
-    };
+    let report = RemeshReport::between(old, &mesh);
     Ok(Remeshed { mesh, node_source, node_parents, cell_source, report })
 }

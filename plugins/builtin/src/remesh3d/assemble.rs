@@ -8,7 +8,6 @@ use super::geometry::{centroid, signed_volume};
 use super::insertion::Insertion;
 use super::locate::SourceLocator;
 use super::sets::rebuild_sets;
-use strata::fem::simplex::quality;
 use strata::mesh::{Mesh, boundary_facets};
 use strata::plugin::{RemeshReport, Remeshed};
 
@@ -67,12 +66,6 @@ pub fn assemble(
         facet_sets,
         topology_version: old.topology_version,
     };
-    let q: Vec<f64> = (0..mesh.n_cells()).map(|c| quality(3, mesh.cell(c), &mesh.nodes)).collect();
-    let report = RemeshReport {
-        min_quality: q.iter().copied().fold(f64::INFINITY, f64::min),
-        mean_quality: q.iter().sum::<f64>() / q.len() as f64,
-        measure_before: old.total_measure(&old.nodes),
-        measure_after: mesh.total_measure(&mesh.nodes),
-    };
+    let report = RemeshReport::between(old, &mesh);
     Ok(Remeshed { mesh, node_source, node_parents, cell_source, report })
 }
