@@ -104,8 +104,9 @@ impl Mesh {
         self.topology_version += 1;
     }
 
-    /// Checks the invariants every solver relies on: dimension, index bounds, finite coordinates,
-    /// positive and finite cell measures and a block for every cell.
+    /// Checks the invariants every solver relies on: dimension, index bounds (of the cells and the
+    /// node and facet sets), finite coordinates, positive and finite cell measures and a block for
+    /// every cell.
     pub fn validate(&self) -> Result<(), String> {
         if self.dim != 2 && self.dim != 3 {
             return Err(format!("mesh dimension must be 2 or 3, got {}", self.dim));
@@ -142,6 +143,14 @@ impl Mesh {
                     "facet set `{name}` has {}-node facets in a {}D mesh",
                     set.nodes_per_facet, self.dim
                 ));
+            }
+        }
+        let n = self.n_nodes();
+        let sets = self.node_sets.iter().map(|(name, nodes)| ("node", name, nodes.as_slice()));
+        let facets = self.facet_sets.iter().map(|(name, set)| ("facet", name, set.facets.as_slice()));
+        for (kind, name, nodes) in sets.chain(facets) {
+            if let Some(&bad) = nodes.iter().find(|&&k| k >= n) {
+                return Err(format!("{kind} set `{name}` refers to node {bad} of a mesh of {n} nodes"));
             }
         }
         Ok(())

@@ -74,8 +74,9 @@ impl RunWriter {
         self
     }
 
-    /// The position in `output.at` of the named instant the step that ended at `time` landed on
-    /// (within the time loop's landing tolerance, 1e-9 of the instant or of 1 s), if any.
+    /// The position in `output.at` of the named instant the step that ended at `time` landed on,
+    /// if any: equal up to the round-off of summing the steps (compared to 1e-9 of the instant,
+    /// at least of 1 s).
     fn named_instant(&self, time: f64) -> Option<usize> {
         self.instants.iter().position(|&t| (time - t).abs() <= 1e-9 * t.abs().max(1.0))
     }

@@ -115,13 +115,12 @@ impl Pfem3d {
     }
 }
 
-/// Old nodes of named node and facet sets (never merged away).
+/// Old nodes of named node and facet sets (never merged away); the indices are in range, as
+/// `remesh` validated the mesh first.
 fn protected_nodes(mesh: &Mesh) -> Vec<bool> {
     let mut f = vec![false; mesh.n_nodes()];
     mesh.node_sets.values().flatten().chain(mesh.facet_sets.values().flat_map(|s| s.facets.iter())).for_each(|&n| {
-        if n < f.len() {
-            f[n] = true
-        }
+        f[n] = true;
     });
     f
 }
