@@ -23,12 +23,11 @@
 //! changes only by what the remeshes report; no particle enters an obstacle; and the reported
 //! change is bounded ([`MASS_BOUND`]).
 //!
-//! **Measured** (a/6, 2 across, to `T = 3.2`): shifted arrivals −4.6 % to +0.6 % of the table
-//! (shift 0.279); the 2D model at the same `h = a/6` and `Δt` is within −2.4 % to +0.8 %
+//! **Measured** (a/6, 2 across, to `T = 3.2`): shifted arrivals −2.4 % to +0.6 % of the table
+//! (shift 0.27); the 2D model at the same `h = a/6` and `Δt` is within −2.4 % to +0.8 %
 //! (tests/dam_break.rs, `refined_dam_break_is_resolved`). The remeshes change the volume by
-//! −1.9 % by `T = 3.2` ([`dam_break_3d_keeps_its_mass`], bound 2 %), thanks to `pfem_3d`'s
-//! spacing control (particles inserted on the long edges of the current mesh); without it the
-//! volume fell by 16 % and the thinned front lagged the 2D one by up to 8.3 %.
+//! −6.5e-4 by `T = 3.2` ([`dam_break_3d_keeps_its_mass`], bound 2 %; the history of that figure,
+//! from −16 % under the alpha shape alone, is in its doc).
 //!
 //! **Tiers.** Default (≈ 13 s on 2 cores at `nice -n 19`): the first 27 steps against the table,
 //! and the half model against the full one. Ignored (≈ 55 s):
@@ -36,14 +35,14 @@
 //! break, its mass check and the half model of a spreading column (all pass); `… --test dam_break_3d follows -- --ignored --nocapture` the first alone.
 
 use nalgebra::Vector3;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 use strata::engine::{NewtonSettings, PfemBody, Plugins, Simulation};
-use strata::mesh::box_mesh;
+use strata::mesh::{Mesh, box_mesh};
 use strata::model::{ContactKind, Model, RigidObstacle};
-use strata::plugin::NamedLaw;
+use strata::plugin::{NamedLaw, Remeshed, Remesher};
 use strata_builtin::alpha_bossak::AlphaBossak;
 use strata_builtin::fresh_concrete::FreshConcrete;
-use strata_builtin::remesh3d::pfem_3d::Pfem3d;
+use strata_builtin::remesh3d::pfem_3d::{Pfem3d, RemeshCounts};
 use strata_builtin::remesh3d::settings::Pfem3dSettings;
 use strata_tests::martin_moyce::{
     A, BOSSAK_ALPHA, BULK, ETA, G_ACC, N_SQUARED, NORMALISATION, RHO, SHEAR, TABLE_2_T, TABLE_2_Z,
@@ -60,8 +59,8 @@ const H: f64 = A / DIVISIONS as f64;
 /// Relative tolerance of the shifted arrival times: the scatter of the single runs of Table 2
 /// about their mean (standard deviation up to 4.5 % of `T`, at `Z = 3.89`) plus the resolution
 /// error at `h = a/6` (the 2D model's shifted arrivals at `a/6` and `a/20` differ by up to 3.6 %,
-/// `refined_dam_break_is_resolved` in tests/dam_break.rs): 8.1 %, rounded up. Measured −4.6 % to
-/// +0.6 % (the largest at `Z = 2.11`). A front 14 % too fast or too slow after the normalisation point misses `Z = 4.11` by
+/// `refined_dam_break_is_resolved` in tests/dam_break.rs): 8.1 %, rounded up. Measured −2.4 % to
+/// +0.6 % (the largest at `Z = 2.11`; −4.6 % under the alpha shape alone). A front 14 % too fast or too slow after the normalisation point misses `Z = 4.11` by
 /// more than 8.5 %.
 const ARRIVAL_TOLERANCE: f64 = 0.085;
 
@@ -131,6 +130,51 @@ fn perturb(mesh: &mut strata::mesh::Mesh, seed: u64) {
     }
 }
 
+/// `pfem_3d` with the volume changes of its remeshes summed by cause (its [`RemeshCounts`]), so
+/// that a run can say where its volume went.
+struct Recording {
+    inner: Pfem3d,
+    totals: Arc<Mutex<VolumeByCause>>,
+}
+
+/// Volume changed by the remeshes so far, by cause, m³.
+#[derive(Debug, Clone, Copy, Default)]
+struct VolumeByCause {
+    /// The alpha shape of the particles instead of the current domain.
+    shape: f64,
+    /// Boundary slivers peeled.
+    boundary_slivers: f64,
+    /// Interior tetrahedra below the floor removed as voids.
+    slivers_left: f64,
+    /// Tetrahedra removed as voids.
+    voids: usize,
+    /// Particles removed to repair interior slivers.
+    repaired: usize,
+}
+
+impl Remesher for Recording {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn is_due(&self, step: usize, min_quality: f64) -> bool {
+        self.inner.is_due(step, min_quality)
+    }
+    fn dimensions(&self) -> &'static [usize] {
+        self.inner.dimensions()
+    }
+    fn remesh(&mut self, mesh: &Mesh) -> Result<Remeshed, String> {
+        let remeshed = self.inner.remesh(mesh)?;
+        let c: RemeshCounts = self.inner.last_counts().expect("a successful remesh has counts");
+        let mut t = self.totals.lock().expect("one thread records");
+        t.shape += c.volume_shape;
+        t.boundary_slivers += c.volume_boundary_slivers;
+        t.slivers_left += c.volume_slivers_left;
+        t.voids += c.slivers_left;
+        t.repaired += c.repaired;
+        Ok(remeshed)
+    }
+}
+
 /// After every step: `T`, the front `Z = x_f/a`, the side front `Y = y_max/a`, the volume per
 /// width (m²), the stress-free volume changed by the remeshes so far (relative).
 #[derive(Debug, Clone, Copy)]
@@ -159,6 +203,10 @@ struct Run {
     steps: usize,
     cuts: usize,
     seconds: f64,
+    /// Volume changed by the remeshes, by cause, m³.
+    by_cause: VolumeByCause,
+    /// Initial stress-free volume, m³.
+    volume0: f64,
 }
 
 fn run(s: &Setup) -> Run {
@@ -174,7 +222,9 @@ fn run(s: &Setup) -> Run {
     for (k, &(at, below)) in s.side_walls.iter().enumerate() {
         model.process.obstacles.push(wall(&format!("side {k}"), 1, at, below));
     }
-    let remesher = Pfem3d::new(Pfem3dSettings { every: 1, ..Pfem3dSettings::new(H) }).expect("valid settings");
+    let inner = Pfem3d::new(Pfem3dSettings { every: 1, ..Pfem3dSettings::new(H) }).expect("valid settings");
+    let totals = Arc::new(Mutex::new(VolumeByCause::default()));
+    let remesher = Recording { inner, totals: totals.clone() };
     let plugins = Plugins {
         integrator: Box::new(AlphaBossak::new(BOSSAK_ALPHA)),
         linear_solver: Box::new(strata::solver::FaerLu::new()),
@@ -204,6 +254,8 @@ fn run(s: &Setup) -> Run {
         steps: 0,
         cuts: 0,
         seconds: 0.0,
+        by_cause: VolumeByCause::default(),
+        volume0: mass0,
     };
     while sim.time < t_end * (1.0 - 1e-12) {
         let report =
@@ -225,6 +277,7 @@ fn run(s: &Setup) -> Run {
         r.cuts += report.cuts;
     }
     r.seconds = start.elapsed().as_secs_f64();
+    r.by_cause = *totals.lock().expect("the run is over");
     r
 }
 
@@ -274,6 +327,16 @@ impl Run {
             self.pressure,
             self.pressure / SHEAR
         );
+        let c = &self.by_cause;
+        eprintln!(
+            "  volume changed by cause (relative): alpha shape {:+.2e}, boundary slivers {:+.2e}, {} interior voids \
+             {:+.2e} ({} particles removed to repair interior slivers)",
+            c.shape / self.volume0,
+            c.boundary_slivers / self.volume0,
+            c.voids,
+            c.slivers_left / self.volume0,
+            c.repaired
+        );
         let last = self.history.last().expect("a run has samples");
         let times = [1.5, 2.0, T_END].into_iter().filter(|&t| t <= last.t * (1.0 + 1e-9));
         for t in times {
@@ -312,7 +375,7 @@ fn check_front(run: &Run) {
     for (z, t_exp, t) in run.shifted_arrivals() {
         assert!((t / t_exp - 1.0).abs() < ARRIVAL_TOLERANCE, "front at Z = {z} at T = {t}, measured {t_exp}");
     }
-    // The model leads the unshifted experiment (measured 0.279); more than 0.5 (27 ms) is no
+    // The model leads the unshifted experiment (measured 0.285 to 0.289); more than 0.5 (27 ms) is no
     // release delay but a wrong start (as in 2D).
     let shift = run.shift();
     assert!(shift > 0.0 && shift < 0.5, "time shift {shift} to the source's normalisation");
@@ -329,8 +392,8 @@ fn check_front(run: &Run) {
     // departure from linear across it over G, bounded by the largest pressure over G (the 2D
     // argument of tests/pfem_flows.rs), and `|ln J|` by that plus `p/K`: a projection that let
     // `J` and the pressure drift apart, or an unphysical `J`, fails it. Measured to `T = 1.5`:
-    // `|ln J − p/K|` 9.8e-4 against the bound 2.0e-2, `|ln J|` 9.6e-4 (the half model: 6.1e-3);
-    // to `T = 3.2`: 1.07e-2 against 1.16e-1 (the impacts on the wall raise the pressure).
+    // `|ln J − p/K|` 4.5e-4 against the bound 1.0e-2, `|ln J|` 4.8e-4; to `T = 3.2`: up to
+    // 8.7e-3 against 9.6e-2 over the four full runs (the impacts on the wall raise the pressure).
     assert!(
         run.law_mismatch < run.pressure / SHEAR,
         "|ln J − p/K| up to {:e}, compliance bound {:e}",
@@ -341,7 +404,7 @@ fn check_front(run: &Run) {
 }
 
 /// The first 27 steps (to `T = 1.5`, ≈ 11 s): the shifted arrivals at `Z = 1.67` to `2.11`
-/// (measured −2.1 %, −3.2 %, −4.6 %), the shift, the masses (remeshes: measured 1.1e-3 against
+/// (measured −1.7 %, −1.9 %, −2.4 %), the shift, the masses (remeshes: measured 1.1e-4 against
 /// [`MASS_BOUND`]) and non-penetration.
 #[test]
 fn short_dam_break_3d_follows_martin_and_moyce() {
@@ -354,7 +417,7 @@ fn short_dam_break_3d_follows_martin_and_moyce() {
 
 /// The full run (to `T = 3.2`: 60 steps and 8 rejected attempts, for inverted cells, Newton's
 /// iteration cap and contact passes; 19 s at `nice -n 10` on 2 cores): the checks of
-/// [`check_front`] at every later position of Table 2, measured −4.6 % to +0.6 %. `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture`.
+/// [`check_front`] at every later position of Table 2, measured −2.4 % to +0.6 %. `cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture`.
 #[test]
 #[ignore = "about 25 s: cargo test -p strata-tests --test dam_break_3d -- --ignored --nocapture"]
 fn dam_break_3d_follows_martin_and_moyce() {
@@ -366,38 +429,35 @@ fn dam_break_3d_follows_martin_and_moyce() {
 
 /// The stress-free volume the remeshes change stays within [`MASS_BOUND`].
 ///
-/// Measured (change by the remeshes, relative): −1.1e-3 at `T = 1.5`, −7.5e-3 at `T = 2`,
-/// −1.85e-2 at `T = 3.2` (largest magnitude 1.85e-2, the bound 2e-2); the unreported change is
-/// round-off. Without spacing control (`insert_factor` 10, nothing split) it was −1.5e-2,
-/// −3.8e-2 and −16 %: the particles move apart along the flow and its stretched free surface, and
-/// every remesh's alpha shape left out the tetrahedra the step stretched past `α h`. With the
-/// default `insert_factor` 2, 81 particles are inserted on the long edges of the current mesh
-/// over the 59 remeshes (7 merged, 1 dropped); of the geometric change left (2.3e-6 m³, 1.85 %),
-/// 1.1 % is the alpha shape (`RemeshCounts::volume_shape`: tetrahedra with `R ≥ α h` though
-/// no edge is longer than `2 h`, flat ones at the free surface), 0.2 % the boundary slivers peeled
-/// and 0.5 % the interior slivers removed (voids). `insert_factor` 1.8 gives −5.3e-3, −6.9e-3,
-/// −1.3e-2 (more insertion early, more boundary slivers). `pfem_2d` also removes particles and
-/// refines the free surface, and the 2D dam break loses 3.0e-5 (a/6; 1.1e-5 at a/10).
-/// Since `pfem_3d` keeps the old cells of particles at rest (remesh3d/reuse.rs, for the 3D
-/// column of tests/tests/pfem_3d.rs): −9.6e-4 at `T = 1.5`, −8.3e-3 at `T = 2`, −2.29e-2 at
-/// `T = 3.2`, above the bound (open: the cells kept in the nearly resting part of the early
-/// flow change its later course; with a tie of 1e-4 instead of 1e-3 and no rest gate it was
-/// −2.9e-2, with 1e-3 −2.3e-2, so the end value moves by ±25 % with any change of the early
-/// cells). The arrivals still hold (−4.5 % to +0.7 %).
-/// The spread, measured by moving the interior particles at random by up to `5e-7 h` (four runs
-/// each, the unperturbed one included; an uncommitted copy of this test): without the reuse
-/// 1.70e-2, 1.85e-2, 1.89e-2 and 2.47e-2 (mean 1.98e-2: one of four runs above the bound), with
-/// it 2.20e-2, 2.29e-2, 2.35e-2 and 2.72e-2, every arrival within the tolerance in all eight;
-/// the three seeds of [`dam_break_3d_from_perturbed_particles_follows_martin_and_moyce`] add
-/// 1.84e-2, 2.00e-2 and 2.49e-2 with it. So a bound on a single run at 2 % was never robust: over
-/// seven runs with the reuse the mean is 2.27e-2 (1.84e-2 to 2.72e-2), over four without 1.98e-2,
-/// a shift of +0.3 % of the volume, about one standard deviation of the spread.
+/// Measured with the defaults (`domain = current`, the interior repair): −6.5e-4 at `T = 3.2`
+/// (alpha shape +5.6e-3, boundary slivers −6.2e-3, no void, 21 particles removed by the repair);
+/// the three perturbed runs of [`dam_break_3d_from_perturbed_particles_follows_martin_and_moyce`]
+/// −1.16e-3, −0.80e-3 and −0.98e-3. The unreported change is round-off.
+///
+/// History, at `T = 3.2` (each with the changes before it):
+/// - the alpha shape alone without spacing control (`insert_factor` 10): −16 %; the particles
+///   move apart along the flow and its stretched free surface, and every remesh's alpha shape
+///   left out the tetrahedra the step stretched past `α h`;
+/// - with the insertion on long edges (`insert_factor` 2): −1.85e-2;
+/// - with the old cells of particles at rest kept (remesh3d/reuse.rs): −2.29e-2 (alpha shape
+///   −1.53e-2, boundary slivers −3.5e-3, 110 interior voids −4.2e-3), and over seven runs with
+///   the particles perturbed by up to `5e-7 h` 1.84e-2 to 2.72e-2 (mean 2.27e-2): this test
+///   failed, and the single-run bound was not robust under the alpha shape alone;
+/// - the interior repair alone (a free particle of an interior sliver removed): −2.68e-2 and
+///   −2.20e-2, −2.71e-2, −1.80e-2 perturbed (no void left; the alpha shape took what the voids
+///   gave back: the loss is where the front thins to a cell or two);
+/// - the current domain kept (`domain = current`) without the repair: −1.2e-3, perturbed −1.9e-3
+///   and −1.0e-3 (alpha shape +1.0e-2, boundary slivers −6.7e-3, voids −5.1e-3);
+/// - both (today's defaults): the figures above, a tenth of the bound in every run.
+///
+/// The 2D dam break (`pfem_2d`, which keeps its boundary and refines its free surface) changes by
+/// 3.0e-5 (a/6; 1.1e-5 at a/10).
 /// This is the known effect of standard PFEM remeshing on the volume (A. Franci and M. Cremonesi,
 /// "On the effect of standard PFEM remeshing on volume conservation in free-surface fluid flow
 /// problems", Comp. Part. Mech. 4 (2017) 331–343, doi:10.1007/s40571-016-0124-5), which spacing
 /// control (Delaunay refinement) reduces (T. Leyssens et al., arXiv:2403.18416).
 #[test]
-#[ignore = "fails since pfem_3d keeps cells at rest: 2.29e-2 against the bound 2e-2 (see the doc); about 25 s: cargo test -p strata-tests --test dam_break_3d keeps_its_mass -- --ignored --nocapture"]
+#[ignore = "about 25 s: cargo test -p strata-tests --test dam_break_3d keeps_its_mass -- --ignored --nocapture"]
 fn dam_break_3d_keeps_its_mass() {
     let run = full_run();
     run.print("3D dam break a/6, 2 across, to T = 3.2");
@@ -434,8 +494,8 @@ fn check_agreement(full: &Run, half: &Run, half_volume: f64) -> (f64, f64, f64) 
 /// `T = 1.5` (8 s and 13 s, in parallel). The two meshes hold different particles (the full one
 /// also those at `y < 0`), so the Delaunay tetrahedralisations of their nearly cubic lattices
 /// differ (the remesher's choices on degenerate lattices, remesh3d/mod.rs) and so do the
-/// discretisations. Measured: the fronts within 0.033 a (0.2 h), the volumes per width within
-/// 2.2e-4 (bound: one lattice cell of the half, `h³/(2a² · 2h)` = 6.9e-3).
+/// discretisations. Measured: the fronts within 0.011 a (0.06 h), the volumes per width within
+/// 7.0e-5 (bound: one lattice cell of the half, `h³/(2a² · 2h)` = 6.9e-3).
 #[test]
 fn half_model_equals_full_model() {
     let w = ACROSS as f64 * H;
@@ -476,8 +536,10 @@ fn half_model_equals_full_model_of_a_spreading_column() {
 /// Robustness to the lattice's ties: the whole dam break from particles moved at random by up to
 /// `5e-7 h` ([`perturb`], seeds 1 to 3) passes every check of [`check_front`] (arrivals, shift,
 /// unreported volume, penetration, volume state), and the spread of the volume the remeshes
-/// change is printed. Measured: all three pass (arrivals −4.1 % to +0.6 % for seed 3), the
-/// volume changed by −1.84e-2, −2.00e-2 and −2.49e-2 (the unperturbed run −2.29e-2), 116 s.
+/// change stays within [`MASS_BOUND`] in each. Measured: all three pass, arrivals −2.3 % to
+/// +0.8 %, the volume changed by −1.16e-3, −0.80e-3 and −0.98e-3 (the unperturbed run −6.5e-4);
+/// 57 s. Under the alpha shape alone (`domain = alpha`) the three gave −1.8e-2 to −2.5e-2 and
+/// seven such runs up to −2.72e-2 ([`dam_break_3d_keeps_its_mass`]).
 #[test]
 #[ignore = "three full runs, about 3 min: cargo test -p strata-tests --test dam_break_3d perturbed -- --ignored --nocapture"]
 fn dam_break_3d_from_perturbed_particles_follows_martin_and_moyce() {
@@ -487,6 +549,11 @@ fn dam_break_3d_from_perturbed_particles_follows_martin_and_moyce() {
         run.print(&format!("3D dam break a/6, 2 across, to T = 3.2, particles perturbed (seed {seed})"));
         assert_eq!(run.shifted_arrivals().len(), TABLE_2_Z.len() - NORMALISATION - 1, "the front passes Z = 4.11");
         check_front(&run);
+        assert!(
+            run.remeshing_mass < MASS_BOUND,
+            "seed {seed}: the remeshes changed the volume by {:e}",
+            run.remeshing_mass
+        );
         changes.push(run.history.last().expect("a run has samples").remeshed);
     }
     eprintln!("volume changed by the remeshes by T = 3.2, perturbed runs: {changes:?}");

@@ -11,7 +11,7 @@ use strata::fem::simplex::{quality, signed_measure};
 use strata::mesh::{Mesh, box_mesh, facet_measure, facet_normal, rectangle_mesh};
 use strata::plugin::{Remeshed, Remesher};
 use strata_builtin::remesh3d::pfem_3d::Pfem3d;
-use strata_builtin::remesh3d::settings::Pfem3dSettings;
+use strata_builtin::remesh3d::settings::{DomainRule, Pfem3dSettings};
 
 /// Volumes are sums of O(n) cell volumes of O(h³): relative round-off ~n·ε ≈ 1e-13 for the
 /// meshes here; 1e-12 leaves a margin and is far below one removed sliver of a jittered lattice
@@ -295,20 +295,23 @@ fn remesh_time() {
 
 /// (h) Spacing control: the box `[0, 4.4] × [0, 2] × [0, 2]` (`h = 1`) of `2 × 2 × 2` cells of
 /// `2.2 × 1 × 1` (a lattice stretched along `x` by a flow). Every cell of it has `R ≥ 1.31 h`,
-/// above `α h = 1.3 h`: without insertion (`insert_factor` 10) the alpha shape keeps nothing of
-/// it. With the default `insert_factor` 2 the edges along `x` (2.2) and the diagonals through
-/// them are split; the new particles lie in the old (convex) domain, which is their convex hull
-/// too, so the remesh keeps the volume to round-off ([`VOLUME_TOL`]) and every new node is an
-/// old one or interpolated from the two ends of its edge (weights summing to 1).
+/// above `α h = 1.3 h`: without insertion (`insert_factor` 10) the alpha shape alone (`domain =
+/// alpha`) keeps nothing of it, while the default `domain = current` keeps it whole (every
+/// Delaunay tetrahedron of the box's particles has its centroid in the box). With the default
+/// `insert_factor` 2 the edges along `x` (2.2) and the diagonals through them are split; the new
+/// particles lie in the old (convex) domain, which is their convex hull too, so the remesh keeps
+/// the volume to round-off ([`VOLUME_TOL`]) and every new node is an old one or interpolated from
+/// the two ends of its edge (weights summing to 1).
 #[test]
 fn insertion_keeps_a_stretched_lattice() {
     let mesh = box_mesh([0.0; 3], [4.4, 2.0, 2.0], [2, 2, 2]);
-    let unsplit =
-        Pfem3d::new(Pfem3dSettings { insert_factor: 10.0, ..Pfem3dSettings::new(1.0) }).unwrap().remesh(&mesh);
+    let unsplit = |domain| Pfem3d::new(Pfem3dSettings { insert_factor: 10.0, domain, ..Pfem3dSettings::new(1.0) });
     assert!(
-        unsplit.is_err_and(|e| e.contains("alpha shape")),
+        unsplit(DomainRule::Alpha).unwrap().remesh(&mesh).is_err_and(|e| e.contains("domain")),
         "no cell of the stretched lattice is in the alpha shape"
     );
+    let kept = unsplit(DomainRule::Current).unwrap().remesh(&mesh).unwrap();
+    assert!((volume(&kept.mesh) - volume(&mesh)).abs() < VOLUME_TOL, "the current domain keeps the stretched box");
     let mut r = remesher(1.0);
     let out = r.remesh(&mesh).unwrap();
     let counts = r.last_counts().unwrap();

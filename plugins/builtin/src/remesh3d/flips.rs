@@ -225,9 +225,10 @@ pub fn improve(m: &mut TetMesh, floor: &Floor) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::remesh3d::alpha_shape::alpha_filter;
+    use crate::remesh3d::alpha_shape::domain_filter;
     use crate::remesh3d::delaunay::delaunay;
     use crate::remesh3d::geometry::signed_volume;
+    use crate::remesh3d::settings::DomainRule;
     use crate::remesh3d::tet_mesh::face_key;
     use nalgebra::Vector3;
     use std::collections::HashMap;
@@ -254,7 +255,8 @@ mod tests {
             }
         }
         // The alpha shape first, as in a remesh: it drops the hull's flat tetrahedra (R = ∞).
-        let tets = alpha_filter(&x, &delaunay(&x, &(0..x.len()).collect::<Vec<_>>()).unwrap(), 1.3);
+        let all = delaunay(&x, &(0..x.len()).collect::<Vec<_>>()).unwrap();
+        let tets = domain_filter(&x, &all, 1.3, DomainRule::Alpha, |_| false);
         let floor = Floor { quality: 0.1, dihedral: 5f64.to_radians() };
         // Inside: the hull's flat slivers are for the peeling (slivers.rs), no flip touches them.
         let bad = |m: &TetMesh| {

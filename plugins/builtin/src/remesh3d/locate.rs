@@ -56,6 +56,11 @@ impl<'a> SourceLocator<'a> {
         }
     }
 
+    /// Whether `x` lies in a cell of the old mesh (within the locator's tolerance).
+    pub fn contains(&self, x: Vector3<f64>) -> bool {
+        self.cells.locate(&x, None).distance == 0.0
+    }
+
     /// The old cell containing `x`, else the one with the nearest centroid.
     pub fn source_cell(&self, x: Vector3<f64>) -> usize {
         let found = self.cells.locate(&x, None);

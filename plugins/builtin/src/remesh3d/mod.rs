@@ -7,7 +7,8 @@
 //! | `pfem_3d` | remesher | [`pfem_3d::Pfem3d`], parameters [`settings::params`] |
 //!
 //! Files: `insertion` (spacing control: particles on long edges), `merge` (near-duplicate
-//! particles), `delaunay` (the tetrahedralisation), `alpha_shape` (circumradius filter), `floor`
+//! particles), `delaunay` (the tetrahedralisation), `alpha_shape` (the domain: circumradius
+//! filter and current domain), `repair` (interior slivers: a free particle removed), `floor`
 //! (the acceptance criterion), `tet_mesh` (tetrahedra with their face and vertex incidences), `flips` (edge and face removal), `reuse` (the old cells
 //! where the Delaunay split is a tie), `slivers` (boundary peeling,
 //! removal of what is left below the floor), `locate` (the old cell of a new one), `sets` (node
@@ -15,11 +16,17 @@
 //! circumspheres, dihedral angles, quality), `grid` (bucket grid of points), [`settings`]
 //! (schema), [`pfem_3d`] (the plugin).
 //!
-//! **The boundary** is the alpha shape of the particles at every remesh (the PFEM criterion,
-//! `R < α·h`): there is no constrained Delaunay tetrahedralisation here, so unlike `pfem_2d` the
-//! current boundary is never kept as it is. A particle far from the others is in no kept
-//! tetrahedron and is dropped; a flat face of the body (a lattice plane, a `bed`) comes back as
-//! the same plane.
+//! **The domain** (`alpha_shape`): the Delaunay tetrahedra of the particles with circumradius
+//! `R < α·h` (the PFEM criterion: a concave surface or a gap is bridged only by small
+//! tetrahedra, so surfaces that meet are joined) and, with the default `domain = "current"`,
+//! those whose centroid lies in the current mesh (its material stays; `domain = "alpha"`: the
+//! alpha shape alone, as the PFEM papers). There is no constrained Delaunay tetrahedralisation,
+//! so the current boundary is not kept face by face, as `pfem_2d` keeps it; a flat face of the
+//! body (a lattice plane, a `bed`) comes back as the same plane. A particle in no kept
+//! tetrahedron is dropped. The alpha shape alone drops every surface tetrahedron a step has
+//! stretched or flattened past `R = α·h`: the 3D dam break (tests/tests/dam_break_3d.rs) lost
+//! 1.5 % of its volume to it by `T = 3.2`; with the current domain the changes of all causes sum
+//! to 0.07 %. With `current` a piece separates only where its cells degenerate and are peeled.
 //!
 //! **The quality bound after a remesh**: every tetrahedron has positive volume, shape quality
 //! `q = V/(ℓ³/(6√2)) ≥ quality_floor` (`strata::fem::simplex::quality`, `ℓ` the rms edge) and
@@ -32,9 +39,14 @@
 //! the smallest score of the tetrahedra they replace: no particle moves, the volume and the
 //! boundary are kept), which lifts 90 % (near-degenerate lattices) to all (jittered ones) of
 //! them (`tests/remesh_3d.rs` prints the counts); the boundary slivers left are peeled (the
-//! alpha shape's hull slivers), and the few inside that no flip lifts are removed, leaving a void
-//! of their volume (at most `q_min ℓ³/(6√2)` each). Both removals are counted
-//! ([`pfem_3d::RemeshCounts`]) and change the report's `measure_after − measure_before`.
+//! alpha shape's hull slivers). An interior sliver that no flip lifts loses a free particle (on
+//! no boundary face, in no named set) and the particles are tetrahedralised again (`repair`,
+//! as `pfem_2d` repairs its interior cells; at most [`pfem_3d::REPAIR_ROUNDS`] rounds, each
+//! kept only when it keeps more volume); what is still below the floor is removed, leaving a
+//! void of its volume (at most `q_min ℓ³/(6√2)` each). In the 3D dam break the repair removes
+//! about 20 particles over 58 remeshes and leaves no void, where 110 voids took 0.4 % of the
+//! volume without it. Every removal is counted ([`pfem_3d::RemeshCounts`]) and changes the
+//! report's `measure_after − measure_before`.
 //!
 //! **Particles at rest keep their cells** (`reuse`): where the new tetrahedra and the old cells
 //! over the same particles differ by a re-split whose old cells are at rest since the last
@@ -65,10 +77,10 @@
 //! from the old cell with the nearest centroid.
 //!
 //! **Not done**: removal of particles where the flow compresses them (only the merging below
-//! `merge_factor·h`), free-surface refinement and coarsening, adaptive spacing, and a general
-//! local retriangulation of the interior slivers that no single flip improves (they are removed as
-//! voids). With the insertion the 3D dam break loses 1.9 % of its volume to the remeshes by
-//! `T = 3.2` (without: 16 %, tests/tests/dam_break_3d.rs).
+//! `merge_factor·h`), free-surface refinement and coarsening beyond the insertion and the
+//! merging, adaptive spacing, and a local retriangulation of interior slivers that keeps every
+//! particle (the repair removes one). The insertion cut the 3D dam break's volume loss from 16 %
+//! to 1.9 % by `T = 3.2` under the alpha shape alone (tests/tests/dam_break_3d.rs).
 
 mod alpha_shape;
 mod assemble;
@@ -81,6 +93,7 @@ mod insertion;
 mod locate;
 mod merge;
 pub mod pfem_3d;
+mod repair;
 mod reuse;
 mod sets;
 pub mod settings;
@@ -94,11 +107,11 @@ pub fn register(registry: &mut Registry) {
     registry.register(
         "pfem_3d",
         "PFEM remeshing in 3D (numerics §10): exact Delaunay tetrahedralisation of the particles \
-         (axiolid-tetrahedralize), the alpha shape (tetrahedra with circumradius < alpha·h) as the domain; \
-         particles inserted on the current mesh's edges longer than insert_factor·h; particles closer than \
-         merge_factor·h merged; every tetrahedron above quality_floor and min_dihedral \
-         (slivers flipped by edge and face removal, boundary slivers peeled, the rest removed; the volume change \
-         is reported). Due every `every` steps or when the smallest cell quality drops below `min_quality`.",
+         (axiolid-tetrahedralize), the alpha shape (tetrahedra with circumradius < alpha·h) and the current \
+         domain as the new domain; particles inserted on the current mesh's edges longer than insert_factor·h; \
+         particles closer than merge_factor·h merged; every tetrahedron above quality_floor and min_dihedral \
+         (slivers flipped by edge and face removal, boundary slivers peeled, interior ones repaired by removing \
+         a free particle, the rest removed; the volume change is reported). Due every `every` steps or when the smallest cell quality drops below `min_quality`.",
         settings::params(),
         Factory::Remesher(Box::new(|p| Ok(Box::new(pfem_3d::Pfem3d::new(settings::Pfem3dSettings::from_params(p)?)?)))),
     );

@@ -3,6 +3,19 @@
 use super::floor::Floor;
 use strata::plugin::{ParamSpec, Params};
 
+/// Which Delaunay tetrahedra of the particles make the new domain (`alpha_shape.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DomainRule {
+    /// The alpha shape and the current domain: a tetrahedron is kept when `R < α·h` or when its
+    /// centroid lies in the current mesh (as `pfem_2d`'s `auto` keeps the current boundary).
+    Current,
+    /// The alpha shape alone, `R < α·h`, at every remesh (the PFEM papers).
+    Alpha,
+}
+
+/// Words of the `domain` choice, in the order of [`DomainRule`].
+const DOMAIN_WORDS: &[&str] = &["current", "alpha"];
+
 /// Validated settings (lengths in metres, angles in degrees).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pfem3dSettings {
@@ -10,6 +23,8 @@ pub struct Pfem3dSettings {
     pub spacing: f64,
     /// Alpha-shape factor: a Delaunay tetrahedron is kept when its circumradius `R < alpha·h`.
     pub alpha: f64,
+    /// Which tetrahedra make the domain.
+    pub domain: DomainRule,
     /// Remesh when the smallest cell quality drops below this (0 disables).
     pub min_quality: f64,
     /// Remesh every this many steps (0 disables).
@@ -31,6 +46,7 @@ impl Pfem3dSettings {
         Self {
             spacing,
             alpha: 1.3,
+            domain: DomainRule::Current,
             min_quality: 0.0,
             every: 1,
             merge_factor: 0.25,
@@ -51,9 +67,15 @@ impl Pfem3dSettings {
         if every.fract() != 0.0 {
             return Err(format!("`every` = {every} must be a whole number of steps (0 disables)"));
         }
+        let domain = match p.word("domain") {
+            "current" => DomainRule::Current,
+            "alpha" => DomainRule::Alpha,
+            other => return Err(format!("`domain` = \"{other}\": allowed are {}", DOMAIN_WORDS.join(", "))),
+        };
         let s = Self {
             spacing: p.number("spacing"),
             alpha: p.number("alpha"),
+            domain,
             min_quality: p.number("min_quality"),
             every: every as usize,
             merge_factor: p.number("merge_factor"),
@@ -125,6 +147,15 @@ pub fn params() -> Vec<ParamSpec> {
         )
         .within(ALPHA_MIN, ALPHA_MAX)
         .default_number(d.alpha),
+        ParamSpec::choice(
+            "domain",
+            "which Delaunay tetrahedra make the new domain: current (those of the alpha shape and those whose \
+             centroid lies in the current mesh: the material stays where it is, and the alpha shape adds where \
+             surfaces meet; a piece separates only where its cells degenerate and are peeled), alpha (the alpha \
+             shape alone at every remesh, the PFEM papers: a stretched or flattened surface cell leaves the domain)",
+            DOMAIN_WORDS,
+        )
+        .default_word("current"),
         ParamSpec::number("min_quality", "1", "remesh when the smallest cell quality drops below this (0 disables)")
             .within(0.0, 1.0)
             .default_number(d.min_quality),
@@ -152,8 +183,10 @@ pub fn params() -> Vec<ParamSpec> {
             "quality_floor",
             "1",
             "every tetrahedron after a remesh has at least this quality q = V/(l³/(6√2)), l the rms edge (1 = \
-             regular): worse ones are flipped (edge and face removal), then removed (at the boundary: slivers; \
-             inside: a void of their volume; the volume change is reported)",
+             regular): worse ones are flipped (edge and face removal), then removed at the boundary (slivers); \
+             inside, a free particle of theirs is removed and the particles tetrahedralised again (at most 3 \
+             rounds, each kept only if it keeps more volume), and what is still below is removed (a void of its \
+             volume; every volume change is reported)",
         )
         .within(0.0, QUALITY_FLOOR_MAX)
         .default_number(d.quality_floor),

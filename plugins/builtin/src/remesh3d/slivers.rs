@@ -34,10 +34,20 @@ pub fn peel_boundary_slivers(m: &mut TetMesh, floor: &Floor) -> (usize, f64) {
     }
 }
 
+/// The alive tetrahedra below the floor.
+fn below_floor(m: &TetMesh, floor: &Floor) -> Vec<usize> {
+    m.alive_ids().into_iter().filter(|&t| !floor.accepts(m.corners(m.tet(t)))).collect()
+}
+
+/// The total (signed) volume of the tetrahedra below the floor, m³.
+pub fn below_floor_volume(m: &TetMesh, floor: &Floor) -> f64 {
+    below_floor(m, floor).into_iter().map(|t| signed_volume(m.corners(m.tet(t)))).sum()
+}
+
 /// Removes every tetrahedron still below the floor. Returns the number removed and their total
 /// (signed) volume.
 pub fn remove_below_floor(m: &mut TetMesh, floor: &Floor) -> (usize, f64) {
-    let bad: Vec<usize> = m.alive_ids().into_iter().filter(|&t| !floor.accepts(m.corners(m.tet(t)))).collect();
+    let bad = below_floor(m, floor);
     let volume = bad.iter().map(|&t| signed_volume(m.corners(m.tet(t)))).sum();
     bad.iter().for_each(|&t| m.remove(t));
     (bad.len(), volume)

@@ -136,6 +136,13 @@ impl<'a> TetMesh<'a> {
         faces(self.tets[id]).into_iter().any(|f| self.is_boundary_face(f))
     }
 
+    /// Per point of `x`, whether it is a vertex of a boundary face.
+    pub fn boundary_vertices(&self) -> Vec<bool> {
+        let mut on = vec![false; self.x.len()];
+        self.face_tets.iter().filter(|(_, t)| t.len() == 1).for_each(|(f, _)| f.iter().for_each(|&v| on[v] = true));
+        on
+    }
+
     /// The alive tetrahedra having both vertices `a` and `b`.
     pub fn around_edge(&self, a: usize, b: usize) -> Vec<usize> {
         let mut ids: Vec<usize> =
