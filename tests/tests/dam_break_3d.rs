@@ -75,6 +75,8 @@ const MASS_BOUND: f64 = 0.02;
 const T_END: f64 = 3.2;
 /// End of the short runs in `T`: past `Z = 2.11` (27 steps, none cut).
 const T_SHORT: f64 = 1.5;
+/// End of the repeated start of the short run ([`remeshed_run_is_deterministic`]): 15 steps.
+const T_DETERMINISM: f64 = 0.8;
 
 fn water() -> Arc<NamedLaw<FreshConcrete>> {
     let law = FreshConcrete {
@@ -362,6 +364,25 @@ fn dam_break(t_end: f64) -> Setup {
 fn short_run() -> &'static Run {
     static RUN: OnceLock<Run> = OnceLock::new();
     RUN.get_or_init(|| run(&dam_break(T_SHORT)))
+}
+
+/// Determinism: the start of the short run again, in the same process (every hash map of the
+/// remesher with its own random keys), gives the short run's history to the last bit: the front,
+/// the volume and the volume the remeshes changed after every step. `pfem_3d` took the clusters of
+/// its kept old cells (remesh3d/reuse.rs) in the order of a hash map's union-find roots until
+/// 2026-12-21, and the 3D dam break's volume loss by `T = 3.2` then differed between runs of the
+/// same binary by up to 17 % (2.22e-2 to 2.61e-2); this test then failed at the third step.
+#[test]
+fn remeshed_run_is_deterministic() {
+    let again = run(&dam_break(T_DETERMINISM));
+    let first = short_run();
+    assert!(again.history.len() > 10, "{} samples", again.history.len());
+    // The last step of the repeat is cut to end at `T_DETERMINISM`.
+    let common = &again.history[..again.history.len() - 1];
+    for (a, b) in common.iter().zip(&first.history) {
+        let bits = |s: &Sample| [s.t, s.z, s.y, s.area, s.remeshed].map(f64::to_bits);
+        assert_eq!(bits(a), bits(b), "the runs differ at T = {}: {a:?} and {b:?}", a.t);
+    }
 }
 
 /// The full run, shared by the ignored tests.

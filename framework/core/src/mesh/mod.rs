@@ -11,6 +11,7 @@ mod cylinder;
 mod gmsh;
 mod section;
 mod sets;
+mod slice;
 mod structured;
 mod swept;
 
@@ -19,6 +20,7 @@ pub use cylinder::cylinder_mesh;
 pub use gmsh::{GmshError, parse_gmsh, read_gmsh};
 pub use section::Section;
 pub use sets::FacetSet;
+pub use slice::{PlaneCut, SlicePlane, slice};
 pub use structured::{box_mesh, quadrilateral_mesh, rectangle_mesh};
 pub use swept::{
     SweepLayer, SweepStation, SweptMesh, WALL_BLOCK, stack_sections_2d, straight_wall_2d_longitudinal, sweep,
