@@ -48,19 +48,22 @@
 //!
 //! **Measured** (`cargo test -p strata-tests --test slump_3d arrest -- --ignored --nocapture`),
 //! slump `s'` at arrest against the band [as published, von Mises reading]:
-//! - `x = 0.2` (band 0.431–0.478): 0.408 on 3 rings (arrest at 0.355 s, 71 steps, 72 s), 0.442
-//!   on 4 rings (0.475 s, 95 steps, 244 s);
-//! - `x = 0.4` (band 0.181–0.234): 0.199 on 3 rings (0.285 s, 57 steps), 0.218 on 4 rings
-//!   (0.280 s, 56 steps, 125 s).
+//! - `x = 0.2` (band 0.431–0.478): 0.405 on 3 rings (arrest at 0.240 s, 48 steps, 37 s), 0.430
+//!   on 4 rings (0.485 s, 97 steps, 232 s);
+//! - `x = 0.4` (band 0.181–0.234): 0.191 on 3 rings (0.280 s, 56 steps), 0.216 on 4 rings
+//!   (0.280 s, 56 steps, 122 s).
 //!
-//! On 4 rings both slumps lie inside the band; on 3 rings the weaker one is 0.023 below it. The
-//! slump grows with the resolution (+0.034 and +0.019 from 3 to 4 rings: the coarse cylinder
-//! resists the flow more; its sheared foot on the no-slip plate is one or two cells deep, as in
-//! the 2D collapse of tests/pfem_flows.rs, whose front also grows with the mesh), and two meshes
-//! do not establish convergence: a second-order extrapolation of the two would put `x = 0.2` at
-//! about 0.48, the top of the band. No step was cut; the remeshes changed the stress-free volume
-//! by at most 1.56e-3 (3 rings, `x = 0.2`; −1.25e-3 at arrest); no particle entered the plate;
-//! the worst cell after a remesh is at `pfem_3d`'s quality floor 0.1.
+//! The stronger paste lies inside the band on both meshes. The weaker one lies 0.026 below it
+//! on 3 rings and 0.0006 below it on 4 rings, within the resolution error the two meshes
+//! estimate. The slump grows with the resolution (+0.025 at both yield stresses from 3 to 4
+//! rings: the coarse cylinder resists the flow more; its sheared foot on the no-slip plate is one
+//! or two cells deep, as in the 2D collapse of tests/pfem_flows.rs, whose front also grows with
+//! the mesh), and two meshes do not establish convergence. Under the alpha shape alone
+//! (`pfem_3d`'s `domain = alpha`, before 2026-12-21) the slumps were 0.408 and 0.442 at
+//! `x = 0.2`, 0.199 and 0.218 at `x = 0.4`, and the remeshes lost up to 1.56e-3 of the volume at
+//! the spreading foot; with the current domain kept they change it by at most 1.06e-3 (3 rings,
+//! `x = 0.2`) and 1.8e-4 (4 rings). No step was cut, no particle entered the plate, and the worst
+//! cell after a remesh is at `pfem_3d`'s quality floor 0.1.
 //!
 //! **Tiers.** Default (about 7 s on 2 shared cores): the first 10 steps of both materials on
 //! the coarse cylinder, [`short_slumps_stay_physical`]. Ignored: `cargo test -p strata-tests
@@ -320,9 +323,9 @@ fn slumps_arrest_on_the_pashias_curve() {
 
 /// The example scene (examples/05_slump_3d/scene.toml: the coarse cylinder of `x = 0.2`, built
 /// as `strata run` builds it, with its default `faer_ldlt` solver) arrests within the band of the
-/// relation widened by [`RESOLUTION`], as the test's model does. Measured: arrest at 0.335 s,
-/// `s' = 0.4083` at 0.4 s (the test's model 0.4079), the remeshes' volume change at most 6.3e-4,
-/// the deepest particle in the plate 8.3e-6 m; 89 s on a loaded machine.
+/// relation widened by [`RESOLUTION`], as the test's model does. Measured: arrest at 0.240 s,
+/// `s' = 0.4048` at 0.4 s (the test's model the same to four digits), the remeshes' volume change
+/// at most 1.06e-3, no particle in the plate; 43 s in the test profile at a load of 5.
 #[test]
 #[ignore = "about a minute or two: cargo test -p strata-tests --test slump_3d example -- --ignored --nocapture"]
 fn example_scene_slumps_on_the_pashias_curve() {
