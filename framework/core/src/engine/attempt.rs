@@ -101,7 +101,7 @@ impl Simulation {
     }
 
     /// Accepts the converged attempt of size `h`: moves the nodes, updates kinematics, pressure,
-    /// volume ratios and the material states, and adds the area the inlet extruded, `d · Δy_rel`
+    /// volume ratios and the material states, and adds the measure the inlet extruded, `A · δ`
     /// (`inlet_advance`, [`ProcessIncrements::inlet_advance`](super::process::ProcessIncrements::inlet_advance)), to the measure balance.
     pub(crate) fn commit(&mut self, h: f64, inlet_advance: f64) {
         let start = Instant::now();
@@ -126,7 +126,7 @@ impl Simulation {
         }
         self.commit_volume_state();
         if let Some(inlet) = &self.model.process.inlet {
-            self.measure_balance.extruded += inlet.width * inlet_advance;
+            self.measure_balance.extruded += inlet.area * inlet_advance;
         }
         self.plugins.integrator.accept();
         self.time += h;

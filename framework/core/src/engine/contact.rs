@@ -152,7 +152,7 @@ impl Simulation {
         let n_nodes = self.model.mesh.n_nodes();
         let mut touching = vec![Vec::new(); n_nodes];
         contacts.iter().for_each(|c| touching[c.node].push(c.obstacle));
-        let inlet = self.inlet_row();
+        let inlet = self.inlet_nodes();
         let mut released = vec![false; n_nodes];
         self.contact.released.iter().filter(|&&n| n < n_nodes).for_each(|&n| released[n] = true);
         for (node, x) in self.model.mesh.nodes.iter().enumerate() {

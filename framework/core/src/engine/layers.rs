@@ -49,7 +49,7 @@ impl Simulation {
     /// The layer the inlet row prints now (the layer of the block of its cells), `None` without a
     /// layer plan.
     fn printing_layer(&self, plan: &LayerPlan) -> Option<usize> {
-        let row = self.inlet_row();
+        let row = self.inlet_nodes();
         let mesh = &self.model.mesh;
         let block =
             (0..mesh.n_cells()).find(|&c| mesh.cell(c).iter().any(|n| row.contains(n))).map(|c| mesh.cell_block[c]);
@@ -110,7 +110,7 @@ impl Simulation {
         let outlet = inlet.motion.position(self.time)?;
         let d = inlet.width;
         let old = &self.model.mesh;
-        let row = self.inlet_row();
+        let row = self.inlet_nodes();
         let across = row.len().saturating_sub(1).max(1);
         let rows = ((inlet.inlet_height / inlet.spacing).round() as usize).max(1);
         // The cut along the outlet line `y = y_o` across the slot: cells of the layer below with

@@ -41,6 +41,7 @@ pub use energy::EnergyBalance;
 pub use failure::{
     EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, RATE_GROWTH, RATE_HISTORY, StructureState,
 };
+pub(crate) use inlet::disk_triangles;
 pub use layers::{LayerPlan, LayerStart};
 pub use newton::{IterationNorms, NewtonFailure, NewtonReport};
 pub use run::{CheckpointPolicy, Observer, RunControl, RunError, RunOptions, run, run_with};

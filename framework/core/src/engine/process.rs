@@ -12,18 +12,18 @@ pub(crate) struct ProcessIncrements {
     /// `(dof, c)`: the constant of every tied contact row (engine/contact.rs), an increment of a
     /// dof that is tied, not prescribed.
     pub offsets: Vec<(usize, f64)>,
-    /// The inlet row's downward motion relative to the nozzle, `∫ Q dt / d`, m (0 without an
-    /// inlet); the area extruded by the attempt is `d` times it.
+    /// The inlet's downward motion relative to the nozzle, `∫ Q dt / A`, m (0 without an
+    /// inlet); the measure extruded by the attempt is `A` times it (`A` = `Inlet::area`).
     pub inlet_advance: f64,
 }
 
 impl Simulation {
-    /// The dofs the process prescribes in this step: the Dirichlet contact dofs, then both
-    /// components of every inlet node (an inlet node is never a contact node).
+    /// The dofs the process prescribes in this step: the Dirichlet contact dofs, then every
+    /// component of every inlet node (an inlet node is never a contact node).
     pub(crate) fn process_dofs(&self) -> Vec<usize> {
         let per = self.dim() + 1;
         let mut dofs: Vec<usize> = self.contact_dofs();
-        for n in self.inlet_row() {
+        for n in self.inlet_nodes() {
             dofs.extend((0..self.dim()).map(|k| n * per + k));
         }
         dofs
@@ -38,16 +38,18 @@ impl Simulation {
         let mut dofs = contact.dofs;
         let mut inlet_advance = 0.0;
         if let Some((motion, relative)) = self.inlet_increment(t)? {
-            for n in self.inlet_row() {
-                dofs.push((n * per, motion.x));
-                dofs.push((n * per + 1, motion.y - relative));
+            let up = self.dim() - 1;
+            for n in self.inlet_nodes() {
+                for k in 0..self.dim() {
+                    dofs.push((n * per + k, if k == up { motion[k] - relative } else { motion[k] }));
+                }
             }
             inlet_advance = relative;
         }
         Ok(ProcessIncrements { dofs, offsets: contact.offsets, inlet_advance })
     }
 
-    /// The force the inlet row exerts on the material at the last accepted step (the reactions
+    /// The force the inlet exerts on the material at the last accepted step (the reactions
     /// `R = f_int − f_ext` at its prescribed dofs), N (per unit depth in 2D); zero without an
     /// inlet or before the first step.
     pub fn inlet_force(&self) -> nalgebra::Vector3<f64> {
@@ -56,7 +58,7 @@ impl Simulation {
         if self.reactions.supports.len() != self.model.mesh.n_nodes() * per {
             return force;
         }
-        for n in self.inlet_row() {
+        for n in self.inlet_nodes() {
             for k in 0..self.dim() {
                 force[k] += self.reactions.supports[n * per + k];
             }

@@ -11,6 +11,13 @@
 //! smaller-index vertex to the upper node of the other (conforming between prisms).
 //!
 //! Facet sets: `bottom` (`z = z0`), `top` (`z = z0 + H`), `side` (`r = R`); one block `domain`.
+//!
+//! **Half cylinder** (the half model of a print cut by a symmetry plane through the nozzle axis):
+//! the triangles of the disc with every node at `y ≥ y0` (`y0` the centre's y). The rings have
+//! nodes at the angles 0 and π and the triangles between two rings span the angles between
+//! consecutive nodes, so no triangle straddles the line `y = y0`: the half disc is exactly half of
+//! the polygon, of area `(3/2) n R² sin(2π/(6n))`, and the extra facet set `symmetry` is the
+//! rectangle `y = y0` (outward normal `−y`).
 
 use super::Mesh;
 use super::structured::finish;
@@ -20,6 +27,15 @@ use nalgebra::Vector3;
 /// `[rings, layers]` divisions (module doc). Errors on a non-positive or non-finite size or
 /// centre, or a zero division.
 pub fn cylinder_mesh(centre: [f64; 3], radius: f64, height: f64, divisions: [usize; 2]) -> Result<Mesh, String> {
+    cylinder(centre, radius, height, divisions, false)
+}
+
+/// The half `y ≥ centre[1]` of [`cylinder_mesh`] (module doc), with the facet set `symmetry`.
+pub fn half_cylinder_mesh(centre: [f64; 3], radius: f64, height: f64, divisions: [usize; 2]) -> Result<Mesh, String> {
+    cylinder(centre, radius, height, divisions, true)
+}
+
+fn cylinder(centre: [f64; 3], radius: f64, height: f64, divisions: [usize; 2], half: bool) -> Result<Mesh, String> {
     if !(radius > 0.0 && radius.is_finite()) {
         return Err(format!("radius = {radius}: must be > 0 and finite (m)"));
     }
@@ -33,7 +49,7 @@ pub fn cylinder_mesh(centre: [f64; 3], radius: f64, height: f64, divisions: [usi
     if rings == 0 || layers == 0 {
         return Err(format!("divisions = {divisions:?}: rings and layers must each be >= 1"));
     }
-    let (disc, triangles) = disc(radius, rings);
+    let (disc, triangles) = if half { upper_half(radius, disc(radius, rings)) } else { disc(radius, rings) };
     let per_layer = disc.len();
     let mut nodes = Vec::with_capacity(per_layer * (layers + 1));
     for l in 0..=layers {
@@ -44,24 +60,16 @@ pub fn cylinder_mesh(centre: [f64; 3], radius: f64, height: f64, divisions: [usi
     for l in 0..layers {
         let (lower, upper) = (l * per_layer, (l + 1) * per_layer);
         for t in &triangles {
-            let mut v = *t;
-            v.sort_unstable();
-            let [a, b, c] = v;
-            let prism = [
-                [lower + a, lower + b, lower + c, upper + c],
-                [lower + a, lower + b, upper + b, upper + c],
-                [lower + a, upper + a, upper + b, upper + c],
-            ];
-            for mut tet in prism {
-                if crate::fem::simplex::signed_measure(3, &tet, &nodes) < 0.0 {
-                    tet.swap(2, 3);
-                }
-                cells.extend_from_slice(&tet);
-            }
+            let tets = super::prism::split_prism(t.map(|n| lower + n), t.map(|n| upper + n), &nodes);
+            cells.extend(tets.iter().flatten());
         }
     }
     let top = centre[2] + height;
-    let mut mesh = finish(3, nodes, cells, &[("bottom", 2, centre[2]), ("top", 2, top)]);
+    let mut planes = vec![("bottom", 2, centre[2]), ("top", 2, top)];
+    if half {
+        planes.push(("symmetry", 1, centre[1]));
+    }
+    let mut mesh = finish(3, nodes, cells, &planes);
     let scale = radius.max(height).max(centre.iter().fold(0.0, |m, x| m.max(x.abs())));
     let on_side = |n: usize| {
         let x = mesh.nodes[n];
@@ -77,6 +85,25 @@ pub fn cylinder_mesh(centre: [f64; 3], radius: f64, height: f64, divisions: [usi
     }
     mesh.facet_sets.insert("side".into(), side);
     Ok(mesh)
+}
+
+/// The triangles of a disc mesh of `radius` with every node at `y ≥ 0`, the points renumbered
+/// (module doc). The nodes at the angle π have `|y|` of a few ulp of the radius (`sin` of the
+/// rounded angle): within `1e-12 R` of the line they count as on it and are put exactly on it.
+fn upper_half(radius: f64, (points, triangles): (Vec<[f64; 2]>, Vec<[usize; 3]>)) -> (Vec<[f64; 2]>, Vec<[usize; 3]>) {
+    let on_line = |p: &[f64; 2]| p[1].abs() <= 1e-12 * radius;
+    let kept: Vec<[usize; 3]> =
+        triangles.into_iter().filter(|t| t.iter().all(|&n| points[n][1] >= 0.0 || on_line(&points[n]))).collect();
+    let mut index = vec![usize::MAX; points.len()];
+    let mut half = Vec::new();
+    for &n in kept.iter().flatten() {
+        if index[n] == usize::MAX {
+            index[n] = half.len();
+            let p = points[n];
+            half.push(if on_line(&p) { [p[0], 0.0] } else { p });
+        }
+    }
+    (half, kept.into_iter().map(|t| t.map(|n| index[n])).collect())
 }
 
 /// The hexagonal disc mesh of `rings` rings (module doc): the points `(x, y)` relative to the
@@ -200,6 +227,33 @@ mod tests {
             let worst = (0..mesh.n_cells()).map(|c| quality(3, mesh.cell(c), &mesh.nodes)).fold(1.0, f64::min);
             eprintln!("{rings} rings: worst quality {worst:.3}");
             assert!(worst > 0.35, "{rings} rings: worst quality {worst}");
+        }
+    }
+
+    /// The half cylinder is exactly half of the full one (its disc is half of the polygon, module
+    /// doc): volume `(3/2) n R² sin(2π/(6n)) H` to round-off (1e-12), every tetrahedron positive,
+    /// the boundary exactly the four sets, `symmetry` on `y = y0` of area `2R H` facing `−y`,
+    /// `top` half of the full cylinder's.
+    #[test]
+    fn half_cylinder_is_half_of_the_full_one() {
+        let c = [0.3, -0.2, 0.01];
+        for rings in [1, 2, 3, 8] {
+            let mesh = half_cylinder_mesh(c, R, H, [rings, 2]).unwrap();
+            mesh.validate().unwrap();
+            assert!(mesh.nodes.iter().all(|x| x.y >= c[1]), "{rings} rings: a node below y0");
+            let polygon = 3.0 * rings as f64 * R * R * (2.0 * PI / (6.0 * rings as f64)).sin();
+            let volume = mesh.total_measure(&mesh.nodes);
+            assert!((volume / (polygon * H / 2.0) - 1.0).abs() < 1e-12, "{rings} rings: volume {volume:e}");
+            assert!((area(&mesh, "top") / (polygon / 2.0) - 1.0).abs() < 1e-12, "{rings} rings: top");
+            assert!((area(&mesh, "symmetry") / (2.0 * R * H) - 1.0).abs() < 1e-12, "{rings} rings: symmetry");
+            let s = &mesh.facet_sets["symmetry"];
+            for f in 0..s.len() {
+                let n = super::super::facet_normal(3, s.facet(f), &mesh.nodes).normalize();
+                assert!((n.y + 1.0).abs() < 1e-12, "symmetry normal {n:?}");
+            }
+            let boundary = super::super::boundary_facets(3, &mesh.cells, &mesh.nodes);
+            let in_sets: usize = mesh.facet_sets.values().map(|s| s.len()).sum();
+            assert_eq!(boundary.len(), in_sets, "{rings} rings: every boundary facet in exactly one set");
         }
     }
 

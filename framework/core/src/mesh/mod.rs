@@ -9,14 +9,16 @@ mod boundary;
 mod combine;
 mod cylinder;
 mod gmsh;
+mod prism;
 mod section;
 mod sets;
 mod structured;
 mod swept;
 
 pub use boundary::{boundary_facets, facet_measure, facet_normal};
-pub use cylinder::cylinder_mesh;
+pub use cylinder::{cylinder_mesh, half_cylinder_mesh};
 pub use gmsh::{GmshError, parse_gmsh, read_gmsh};
+pub use prism::split_prism;
 pub use section::Section;
 pub use sets::FacetSet;
 pub use structured::{box_mesh, quadrilateral_mesh, rectangle_mesh};

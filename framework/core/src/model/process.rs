@@ -6,19 +6,27 @@ use super::obstacle::RigidObstacle;
 use crate::process::{InletRate, NozzleMotion};
 use std::sync::Arc;
 
-/// The extrusion inlet of a 2D plane-strain slot nozzle (numerics §12). The nodes of the inlet
-/// row (a horizontal row across the slot, `inlet_height` above the outlet centre `x(t)`) move
-/// with the nozzle and downwards with the inlet velocity `v_in = Q(t)/d`; when the row has moved
-/// `spacing` below the inlet level, a new row of nodes is created at the level and the strip
-/// between the rows becomes new cells of age zero.
+/// The extrusion inlet of a nozzle (numerics §12): a 2D plane-strain slot of width `d`, or in 3D a
+/// round nozzle of diameter `d` (the whole disk or, in the half model cut by a symmetry plane
+/// through the axis, half of it). The nodes of the inlet (a horizontal row across the slot, a
+/// horizontal disk across the bore; `inlet_height` above the outlet centre `x(t)`) move with the
+/// nozzle and downwards (−y in 2D, −z in 3D) with the inlet velocity `v_in = Q(t)/A`, `A` the
+/// inlet's area (`d` per unit depth in 2D); when the inlet has moved `spacing` below the inlet
+/// level, a copy of its nodes is created at the level and the strip or layer between them
+/// becomes new cells of age zero.
 #[derive(Clone)]
 pub struct Inlet {
     /// Motion of the outlet centre.
     pub motion: Arc<dyn NozzleMotion>,
-    /// Flow rate `Q(t)` per unit depth, m²/s.
+    /// Flow rate `Q(t)`: per unit depth in 2D, m²/s; of the (half) model in 3D, m³/s.
     pub rate: Arc<dyn InletRate>,
-    /// Slot width `d`, m.
+    /// Slot width (2D) or nozzle diameter (3D) `d`, m.
     pub width: f64,
+    /// Area `A` of the inlet through which `Q` flows: `d` (m, per unit depth) in 2D; in 3D the
+    /// area of the inlet disk's triangles (m²: the inscribed polygon of the disk of diameter `d`,
+    /// `→ πd²/4` as the mesh is refined; half of it in the half model), so that the disk moving
+    /// at `Q/A` sweeps exactly `Q`.
+    pub area: f64,
     /// Height of the inlet level above the outlet centre, m.
     pub inlet_height: f64,
     /// Height of a new row of cells (the target spacing), m.
@@ -32,11 +40,17 @@ pub struct Inlet {
 }
 
 impl Inlet {
-    /// Checks the lengths.
+    /// Checks the lengths and the area.
     pub fn validate(&self) -> Result<(), String> {
-        for (name, v) in [("width", self.width), ("inlet_height", self.inlet_height), ("spacing", self.spacing)] {
+        let lengths = [
+            ("width", self.width),
+            ("area", self.area),
+            ("inlet_height", self.inlet_height),
+            ("spacing", self.spacing),
+        ];
+        for (name, v) in lengths {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("inlet `{name}` = {v} m must be a positive length"));
+                return Err(format!("inlet `{name}` = {v} must be positive and finite (m, m² for a 3D area)"));
             }
         }
         Ok(())
@@ -47,6 +61,7 @@ impl std::fmt::Debug for Inlet {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Inlet")
             .field("width", &self.width)
+            .field("area", &self.area)
             .field("inlet_height", &self.inlet_height)
             .field("spacing", &self.spacing)
             .field("set", &self.set)

@@ -8,7 +8,8 @@
 //! samples a segment path into per-layer [`Station`]s ([`NozzlePath::stations`]). An
 //! [`InletRate`] gives the flow rate `Q(t)` and what flows in over a step, `∫ Q dt`; the built-in
 //! [`RateSchedule`] starts, ramps, pauses and stops, [`SpeedFollowingRate`] is `Q = k_Q v h` with
-//! the nozzle's actual speed `v = |ẋ(t)|`, and [`flow_rate`], [`slot_inlet_velocity`],
+//! the nozzle's actual speed `v = |ẋ(t)|` (per unit width; [`LayerWidthRate`] makes it the round
+//! nozzle's `Q = k_Q v h d`), and [`flow_rate`], [`slot_inlet_velocity`],
 //! [`round_inlet_velocity`] are the relations of numerics §12.
 //! A G-code file is read into the same path and a [`PiecewiseConstantRate`] from its E axis
 //! ([`read_gcode`]).
@@ -29,6 +30,7 @@ mod segment;
 mod shapes;
 mod speed_rate;
 mod stations;
+mod width_rate;
 
 pub use gcode::{GcodeOptions, GcodeToolpath, Plane, Travel, parse_gcode, read_gcode};
 pub use motion::{NozzleMotion, TRAVEL_CHORDS};
@@ -40,3 +42,4 @@ pub use segment::Segment;
 pub use shapes::{arc, circle, layers, line, polyline, rounded_rectangle};
 pub use speed_rate::{RAMP_PIECES, SpeedFollowingRate};
 pub use stations::{LayerStations, MAX_ARC_STEP_ANGLE, MAX_STATIONS, Station, chord_error_bound, stations_by_time};
+pub use width_rate::LayerWidthRate;

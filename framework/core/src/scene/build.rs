@@ -6,7 +6,7 @@ use super::schema::*;
 use super::structure::{Structure, build_structure};
 use crate::engine::{AdaptiveStepping, NewtonSettings, PfemBody, Plugins, RunControl};
 use crate::fem::stress_points::GradientKind;
-use crate::mesh::{Mesh, box_mesh, cylinder_mesh, quadrilateral_mesh, read_gmsh, rectangle_mesh};
+use crate::mesh::{Mesh, box_mesh, cylinder_mesh, half_cylinder_mesh, quadrilateral_mesh, read_gmsh, rectangle_mesh};
 use crate::model::{Amplitude, Formulation, Model, Neumann, Prescribed};
 use crate::plugin::{MaterialContext, PluginKind, Registry};
 use nalgebra::Vector3;
@@ -482,6 +482,7 @@ fn build_mesh(spec: &MeshSpec, dir: &Path, registry: &Registry) -> Result<(Mesh,
             divisions: body.divisions.clone(),
             radius: body.radius,
             height: body.height,
+            half: None,
             file: body.file.clone(),
             corners: body.corners.clone(),
             bodies: Vec::new(),
@@ -497,9 +498,9 @@ fn build_body(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
     if spec.generator == "cylinder" {
         return build_cylinder(spec);
     }
-    if spec.radius.is_some() || spec.height.is_some() {
+    if spec.radius.is_some() || spec.height.is_some() || spec.half.is_some() {
         return Err(format!(
-            "`mesh.radius`/`height` are only allowed with generator = \"cylinder\", not \"{}\"",
+            "`mesh.radius`/`height`/`half` are only allowed with generator = \"cylinder\", not \"{}\"",
             spec.generator
         ));
     }
@@ -577,7 +578,8 @@ fn build_body(spec: &MeshSpec, dir: &Path) -> Result<Mesh, String> {
 }
 
 /// The `cylinder` of `mesh.radius` and `mesh.height` on the centre `mesh.origin` with
-/// `mesh.divisions = [rings, layers]` (mesh/cylinder.rs).
+/// `mesh.divisions = [rings, layers]`, or its half `y ≥ origin[1]` with `mesh.half = true`
+/// (mesh/cylinder.rs).
 fn build_cylinder(spec: &MeshSpec) -> Result<Mesh, String> {
     if spec.size.is_some() || spec.corners.is_some() || spec.file.is_some() {
         return Err("`mesh.size`/`corners`/`file` are not allowed with generator = \"cylinder\" (it takes `radius` and `height`)".into());
@@ -606,7 +608,8 @@ fn build_cylinder(spec: &MeshSpec) -> Result<Mesh, String> {
             MAX_GENERATED_CELLS as f64
         ));
     }
-    validated(cylinder_mesh([o[0], o[1], o[2]], radius, height, [d[0], d[1]])?)
+    let generate = if spec.half.unwrap_or(false) { half_cylinder_mesh } else { cylinder_mesh };
+    validated(generate([o[0], o[1], o[2]], radius, height, [d[0], d[1]])?)
 }
 
 /// Most cells a generated mesh may have: the scatter maps of the linear system hold 32-bit

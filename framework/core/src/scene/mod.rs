@@ -13,6 +13,7 @@ mod overrides;
 mod plan;
 pub mod plausibility;
 mod process;
+mod round_nozzle;
 mod schema;
 mod size;
 mod structure;

@@ -93,11 +93,19 @@ pub fn plan(built: &BuiltScene) -> String {
                 plan.blocks.len()
             ));
         }
-        let across = mesh.node_sets.get(&inlet.set).map_or(0, |row| row.len().saturating_sub(1));
-        line(format!(
-            "inlet: create a row of {across} × 2 cells (height {} m) when the inlet row has moved that far below the inlet level",
-            inlet.spacing
-        ));
+        if mesh.dim == 2 {
+            let across = mesh.node_sets.get(&inlet.set).map_or(0, |row| row.len().saturating_sub(1));
+            line(format!(
+                "inlet: create a row of {across} × 2 cells (height {} m) when the inlet row has moved that far below the inlet level",
+                inlet.spacing
+            ));
+        } else {
+            line(format!(
+                "inlet: create a layer of 3 tetrahedra per triangle of the inlet disk (area {:e} m², height {} m) when \
+                 the disk has moved that far below the inlet level",
+                inlet.area, inlet.spacing
+            ));
+        }
     }
     if fx.remeshing {
         let bodies: Vec<&str> = built.plugins.bodies.iter().filter_map(|b| b.name.as_deref()).collect();

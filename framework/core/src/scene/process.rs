@@ -2,17 +2,20 @@
 //! `inlet`) to the model's [`Process`].
 
 use super::gcode::{is_gcode, nozzle_rate, nozzle_toolpath};
+use super::round_nozzle::{RoundNozzle, Tube};
 use super::schema::{NozzleSpec, ObstacleSpec};
 use crate::mesh::Mesh;
 use crate::model::{ContactKind, Inlet, Process, RigidObstacle, Shape};
 use crate::plugin::Registry;
-use crate::process::{GcodeToolpath, InletRate, NozzleMotion, ProcessProgram, SpeedFollowingRate, line};
+use crate::process::{
+    GcodeToolpath, InletRate, LayerWidthRate, NozzleMotion, ProcessProgram, SpeedFollowingRate, line,
+};
 use nalgebra::Vector3;
 use std::path::Path;
 use std::sync::Arc;
 
-/// Relative tolerance on the inlet row's height (nodes placed by a mesh generator).
-const LEVEL_TOLERANCE: f64 = 1e-9;
+/// Relative tolerance on the inlet's height (nodes placed by a mesh generator).
+pub(super) const LEVEL_TOLERANCE: f64 = 1e-9;
 
 fn contact_kind(word: &str, key: &str) -> Result<ContactKind, String> {
     ContactKind::from_word(word)
@@ -35,27 +38,38 @@ pub(super) fn corner(v: &[f64], dim: usize, key: &str) -> Result<Vector3<f64>, S
 /// `nozzle.origin` agrees with the start of the path of `file`.
 fn check_origin(spec: &NozzleSpec, origin: Vector3<f64>, start: Vector3<f64>, file: &str) -> Result<(), String> {
     if (start - origin).norm() > LEVEL_TOLERANCE * origin.norm().max(spec.width) {
+        let start = &start.as_slice()[..spec.origin.len()];
         return Err(format!(
-            "`nozzle.origin` = {:?}, but the path of {file} starts at [{}, {}] (they must agree)",
-            spec.origin, start.x, start.y
+            "`nozzle.origin` = {:?}, but the path of {file} starts at {start:?} (they must agree)",
+            spec.origin
         ));
     }
     Ok(())
 }
 
-/// The nozzle's motion: a straight line (`nozzle.length` at `nozzle.speed`), the path of a
-/// script, or a G-code toolpath (`toolpath`; scripts and G-code have their own speed:
-/// `nozzle.speed` is then an error).
+/// The outlet centre `nozzle.origin` of a nozzle in a `dim`-dimensional mesh.
+fn nozzle_origin(spec: &NozzleSpec, dim: usize) -> Result<Vector3<f64>, String> {
+    if spec.origin.len() != dim {
+        return Err(format!(
+            "`nozzle.origin` = {:?}: the outlet centre of a nozzle in this {dim}D mesh needs {dim} coordinates \
+             ([x, y] for the 2D slot nozzle, [x, y, z] for the 3D round nozzle)",
+            spec.origin
+        ));
+    }
+    corner(&spec.origin, dim, "nozzle.origin")
+}
+
+/// The nozzle's motion: a straight line (`nozzle.length` at `nozzle.speed` along +x, layer `k`
+/// raised by `k·k_Q h` along y in 2D, z in 3D), the path of a script, or a G-code toolpath
+/// (`toolpath`; scripts and G-code have their own speed: `nozzle.speed` is then an error).
 fn nozzle_motion(
     spec: &NozzleSpec,
+    dim: usize,
     dir: &Path,
     registry: &Registry,
     toolpath: Option<&GcodeToolpath>,
 ) -> Result<Arc<dyn NozzleMotion>, String> {
-    let origin = Vector3::new(spec.origin[0], spec.origin[1], 0.0);
-    if origin.iter().any(|x| !x.is_finite()) {
-        return Err(format!("`nozzle.origin` = {:?}: coordinates must be finite (m)", spec.origin));
-    }
+    let origin = nozzle_origin(spec, dim)?;
     if spec.path != "straight" && (spec.layers.is_some() || spec.time_gap.is_some()) {
         return Err(format!(
             "`nozzle.layers` and `nozzle.time_gap` are for a straight path; `nozzle.path` = \"{}\" builds its own \
@@ -113,18 +127,23 @@ fn nozzle_motion(
     let height = spec.flow_factor.unwrap_or(1.0) * spec.standoff;
     let mut path = one.clone();
     for k in 1..layers {
-        path = path.stack(&one.translated(Vector3::new(0.0, k as f64 * height, 0.0)), time_gap)?;
+        let mut raise = Vector3::zeros();
+        raise[dim - 1] = k as f64 * height;
+        path = path.stack(&one.translated(raise), time_gap)?;
     }
     Ok(Arc::new(path))
 }
 
 /// The inlet rate: the script `nozzle.rate` (without `flow_factor`, `ramp_time`), the E axis of
 /// the G-code `toolpath` when `nozzle.rate` names its file, or `Q = k_Q |ẋ(t)| h` following the
-/// nozzle's actual speed ([`SpeedFollowingRate`]).
+/// nozzle's actual speed ([`SpeedFollowingRate`]; per unit depth in 2D, times the `layer_width`
+/// of the 3D round nozzle, [`LayerWidthRate`]: `Q = k_Q v h d`, or `k_Q v h d/2` for the half
+/// model).
 fn inlet_rate(
     spec: &NozzleSpec,
     motion: &Arc<dyn NozzleMotion>,
     standoff: f64,
+    layer_width: Option<f64>,
     dir: &Path,
     registry: &Registry,
     toolpath: Option<&GcodeToolpath>,
@@ -145,7 +164,11 @@ fn inlet_rate(
         if !(ramp.is_finite() && ramp >= 0.0) {
             return Err(format!("`nozzle.ramp_time` = {ramp}: must be a finite number ≥ 0 (s)"));
         }
-        return Ok(Arc::new(SpeedFollowingRate::new(motion.clone(), k, standoff, ramp)?));
+        let per_width: Arc<dyn InletRate> = Arc::new(SpeedFollowingRate::new(motion.clone(), k, standoff, ramp)?);
+        return match layer_width {
+            None => Ok(per_width),
+            Some(w) => Ok(Arc::new(LayerWidthRate::new(per_width, w)?)),
+        };
     };
     if spec.flow_factor.is_some() || spec.ramp_time.is_some() {
         return Err(format!(
@@ -177,12 +200,15 @@ fn load_script(file: &str, key: &str, dir: &Path, registry: &Registry) -> Result
     scripts.load(&dir.join(file))
 }
 
-/// Name of the node set that holds the current inlet row.
+/// Name of the node set that holds the current inlet (the row of the slot, the disk of the round
+/// nozzle).
 pub const INLET_SET: &str = "inlet";
 
-/// The process of a scene: the obstacles, and with a `[nozzle]` its walls (two obstacles
-/// `nozzle_rear`, `nozzle_front`) and its inlet: the nodes of `nozzle.inlet_set` become node set
-/// [`INLET_SET`] of `mesh`, and new cells join the block of the inlet row's cells.
+/// The process of a scene: the obstacles, and with a `[nozzle]` its walls (in 2D two obstacles
+/// `nozzle_rear`, `nozzle_front`; in 3D the tube `nozzle_wall` and, in the half model, the
+/// symmetry plane `symmetry`, scene/round_nozzle.rs) and its inlet: the nodes of
+/// `nozzle.inlet_set` become node set [`INLET_SET`] of `mesh`, and new cells join the block of the
+/// inlet's cells.
 pub(crate) fn build_process(
     obstacles: &[ObstacleSpec],
     nozzle: Option<&NozzleSpec>,
@@ -191,8 +217,15 @@ pub(crate) fn build_process(
     registry: &Registry,
 ) -> Result<Process, String> {
     let dim = mesh.dim;
+    if let Some(n) = nozzle.filter(|n| dim == 3 && is_gcode(&n.path)) {
+        return Err(format!(
+            "`nozzle.path` = \"{}\": a G-code nozzle path is read as the 2D longitudinal section (x = X, y = Z); \
+             the 3D round nozzle takes \"straight\" or a .rhai path",
+            n.path
+        ));
+    }
     let toolpath = nozzle.map(|n| nozzle_toolpath(n, dir)).transpose()?.flatten();
-    let motion = nozzle.map(|n| nozzle_motion(n, dir, registry, toolpath.as_ref())).transpose()?;
+    let motion = nozzle.map(|n| nozzle_motion(n, dim, dir, registry, toolpath.as_ref())).transpose()?;
     let mut process = Process::default();
     for (i, o) in obstacles.iter().enumerate() {
         let key = format!("obstacles[{i}]");
@@ -215,9 +248,7 @@ pub(crate) fn build_process(
     }
     let Some(spec) = nozzle else { return Ok(process) };
     let motion = motion.expect("built with the nozzle");
-    if dim != 2 {
-        return Err("`[nozzle]` is a 2D plane-strain slot nozzle; this mesh is 3D".into());
-    }
+    let origin = nozzle_origin(spec, dim)?;
     let d = positive(spec.width, "nozzle.width")?;
     let h = positive(spec.standoff, "nozzle.standoff")?;
     let inlet_height = positive(spec.inlet_height, "nozzle.inlet_height")?;
@@ -230,49 +261,100 @@ pub(crate) fn build_process(
         ));
     }
     let walls = contact_kind(&spec.walls, "nozzle.walls")?;
-    let [ox, oy] = spec.origin;
-    for (name, x0, x1) in
-        [("nozzle_rear", ox - d / 2.0 - wall, ox - d / 2.0), ("nozzle_front", ox + d / 2.0, ox + d / 2.0 + wall)]
-    {
-        process.obstacles.push(RigidObstacle {
-            name: name.into(),
-            shape: Shape::Box { lower: Vector3::new(x0, oy, 0.0), upper: Vector3::new(x1, oy + wall_height, 0.0) },
-            contact: walls,
-            motion: Some(motion.clone()),
-        });
-    }
-    let rate = inlet_rate(spec, &motion, h, dir, registry, toolpath.as_ref())?;
-    let row = mesh.named_nodes(&spec.inlet_set).ok_or_else(|| {
+    let tube = Tube { origin, diameter: d, wall, height: wall_height, contact: walls };
+    let round = if dim == 3 { Some(RoundNozzle::new(spec, tube, &motion)?) } else { None };
+    let layer_width = match &round {
+        None => {
+            if let Some(word) = &spec.symmetry {
+                return Err(format!(
+                    "`nozzle.symmetry` = \"{word}\" is for the 3D round nozzle (the half model); this mesh is 2D"
+                ));
+            }
+            process.obstacles.extend(slot_walls(tube, &motion));
+            None
+        }
+        Some(r) => {
+            process.obstacles.extend(r.obstacles.iter().cloned());
+            Some(r.layer_width())
+        }
+    };
+    let rate = inlet_rate(spec, &motion, h, layer_width, dir, registry, toolpath.as_ref())?;
+    let inlet_nodes = mesh.named_nodes(&spec.inlet_set).ok_or_else(|| {
         format!(
             "`nozzle.inlet_set` = \"{}\": the mesh has no such set; it has: {}",
             spec.inlet_set,
             mesh.set_names().join(", ")
         )
     })?;
-    let level = oy + inlet_height;
-    let tolerance = LEVEL_TOLERANCE * level.abs().max(d);
-    for &n in &row {
-        let x = mesh.nodes[n];
-        if (x.y - level).abs() > tolerance || (x.x - ox).abs() > d / 2.0 + tolerance {
-            return Err(format!(
-                "`nozzle.inlet_set` = \"{}\": node at [{}, {}] is not on the inlet line y = origin.y + inlet_height = {level}, |x − {ox}| ≤ d/2",
-                spec.inlet_set, x.x, x.y
-            ));
+    let level = origin[dim - 1] + inlet_height;
+    let area = match &round {
+        None => {
+            check_row(spec, mesh, &inlet_nodes, origin, d, level)?;
+            d
         }
-    }
+        Some(r) => r.disk_area(spec, mesh, &inlet_nodes, level)?,
+    };
     let block = (0..mesh.n_cells())
-        .find(|&c| mesh.cell(c).iter().any(|n| row.contains(n)))
+        .find(|&c| mesh.cell(c).iter().any(|n| inlet_nodes.contains(n)))
         .map(|c| mesh.cell_block[c])
-        .ok_or(format!("`nozzle.inlet_set` = \"{}\": no cell touches the inlet row", spec.inlet_set))?;
+        .ok_or(format!("`nozzle.inlet_set` = \"{}\": no cell touches the inlet", spec.inlet_set))?;
     if spec.inlet_set != INLET_SET && mesh.node_sets.contains_key(INLET_SET) {
         return Err(format!(
-            "`nozzle.inlet_set` = \"{}\": the mesh already has a node set `{INLET_SET}`, which the inlet row takes; \
+            "`nozzle.inlet_set` = \"{}\": the mesh already has a node set `{INLET_SET}`, which the inlet takes; \
              rename it or set `nozzle.inlet_set` = \"{INLET_SET}\"",
             spec.inlet_set
         ));
     }
-    mesh.node_sets.insert(INLET_SET.to_string(), row);
-    process.inlet =
-        Some(Inlet { motion, rate, width: d, inlet_height, spacing, set: INLET_SET.to_string(), block, layers: None });
+    mesh.node_sets.insert(INLET_SET.to_string(), inlet_nodes);
+    process.inlet = Some(Inlet {
+        motion,
+        rate,
+        width: d,
+        area,
+        inlet_height,
+        spacing,
+        set: INLET_SET.to_string(),
+        block,
+        layers: None,
+    });
     Ok(process)
+}
+
+/// The two walls of the 2D slot, `nozzle_rear` and `nozzle_front`: boxes `wall` thick on either
+/// side of the slot `|x − x_o| ≤ d/2`, from the outlet up to the wall height, moving with the
+/// nozzle.
+fn slot_walls(tube: Tube, motion: &Arc<dyn NozzleMotion>) -> Vec<RigidObstacle> {
+    let Tube { origin, diameter: d, wall, height, contact } = tube;
+    let (ox, oy) = (origin.x, origin.y);
+    [("nozzle_rear", ox - d / 2.0 - wall, ox - d / 2.0), ("nozzle_front", ox + d / 2.0, ox + d / 2.0 + wall)]
+        .into_iter()
+        .map(|(name, x0, x1)| RigidObstacle {
+            name: name.into(),
+            shape: Shape::Box { lower: Vector3::new(x0, oy, 0.0), upper: Vector3::new(x1, oy + height, 0.0) },
+            contact,
+            motion: Some(motion.clone()),
+        })
+        .collect()
+}
+
+/// The 2D inlet row lies on the inlet line `y = level` within the slot `|x − x_o| ≤ d/2`.
+fn check_row(
+    spec: &NozzleSpec,
+    mesh: &Mesh,
+    row: &[usize],
+    origin: Vector3<f64>,
+    d: f64,
+    level: f64,
+) -> Result<(), String> {
+    let tolerance = LEVEL_TOLERANCE * level.abs().max(d);
+    for &n in row {
+        let x = mesh.nodes[n];
+        if (x.y - level).abs() > tolerance || (x.x - origin.x).abs() > d / 2.0 + tolerance {
+            return Err(format!(
+                "`nozzle.inlet_set` = \"{}\": node at [{}, {}] is not on the inlet line y = origin.y + inlet_height = {level}, |x − {}| ≤ d/2",
+                spec.inlet_set, x.x, x.y, origin.x
+            ));
+        }
+    }
+    Ok(())
 }

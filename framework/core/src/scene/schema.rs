@@ -81,6 +81,9 @@ pub struct MeshSpec {
     pub radius: Option<f64>,
     /// Height of a `cylinder`, m.
     pub height: Option<f64>,
+    /// Only the half `y ≥ origin[1]` of a `cylinder` (the half model of a print with a symmetry
+    /// plane through the nozzle axis; facet set `symmetry` on the cut), default false.
+    pub half: Option<bool>,
     /// Path of a Gmsh file, relative to the scene file.
     pub file: Option<String>,
     /// Corners `[[x, y], ...]` (4, counter-clockwise) of a `quadrilateral`; its facet sets are
@@ -221,9 +224,12 @@ fn frictionless() -> String {
     "frictionless".into()
 }
 
-/// `[nozzle]`: a 2D plane-strain slot nozzle. Its outlet centre follows `path`; its two walls
-/// (rigid obstacles moving with it) bound the slot of `width`; the inlet row (node set `inlet_set`
-/// of the initial mesh, at `inlet_height` above the outlet) is pushed down at `v_in = Q/d`.
+/// `[nozzle]`: a 2D plane-strain slot nozzle, or a 3D round nozzle. Its outlet centre follows
+/// `path`; in 2D its two walls (rigid obstacles moving with it) bound the slot of `width`, in 3D a
+/// tube (a hollow cylinder moving with it) the bore of diameter `width`; the inlet (node set
+/// `inlet_set` of the initial mesh, at `inlet_height` above the outlet: a row across the slot, a
+/// disk across the bore) is pushed down at `v_in = Q/A` (`A = d` per unit depth in 2D, the disk's
+/// area in 3D).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NozzleSpec {
@@ -231,8 +237,8 @@ pub struct NozzleSpec {
     /// (and possibly the rate), or a G-code file (`.gcode`, `.gco`, `.nc`: a longitudinal section,
     /// x = X, y = Z), relative to the scene file.
     pub path: String,
-    /// Outlet centre at `t = 0`, m (`[x, y]`).
-    pub origin: [f64; 2],
+    /// Outlet centre at `t = 0`, m (`[x, y]` in 2D, `[x, y, z]` in 3D).
+    pub origin: Vec<f64>,
     /// Length of a straight path, m.
     pub length: Option<f64>,
     /// Printing speed `v` of a straight path, m/s (also the `v` of `Q = k_Q v h`).
@@ -242,8 +248,12 @@ pub struct NozzleSpec {
     pub layers: Option<usize>,
     /// Pause before every layer after the first of a straight path, s (default 0).
     pub time_gap: Option<f64>,
-    /// Slot width `d`, m.
+    /// Slot width (2D) or nozzle diameter (3D) `d`, m.
     pub width: f64,
+    /// 3D only: `"y"` for the half model cut by the symmetry plane `y = origin[1]` through the
+    /// nozzle axis (the model at `y ≥ origin[1]`, `Q` the half model's rate); default: the whole
+    /// nozzle.
+    pub symmetry: Option<String>,
     /// Standoff `h`: height of the outlet above the print bed, m (the `h` of `Q = k_Q v h`).
     pub standoff: f64,
     /// Height of the inlet row above the outlet, m.
