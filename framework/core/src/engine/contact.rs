@@ -6,8 +6,10 @@
 //! by its motion) when its predicted position `x_n + Δt v_n`, or `x_n` itself, lies in
 //! `B(t_{n+1})` grown by the touch tolerance, or when it was in contact at the last step and the
 //! obstacle still pushes it (the normal reaction `λ = R·n ≥ 0`, `n` the outward normal of the
-//! face). The face is the one of least penetration depth (kept from the last step for a node
-//! already in contact); the contact holds the node on the face's tangent plane at its predicted
+//! face). The face is the one of least penetration depth at the predicted position (kept from the
+//! last step for a node already in contact; at the current position for a node predicted to leave
+//! the obstacle: a node at the lip of a nozzle's bore keeps to the mantle it slides on instead of
+//! the end face it leaves through); the contact holds the node on the face's tangent plane at its predicted
 //! position, `n·(x_{n+1} − p − o(t)) = 0` (`p` the projection in the obstacle's frame, `o(t)` its
 //! translation): exact on plane faces; on a curved face of radius `R` a node sliding by `s` in a
 //! step ends `s²/(2R)` off the surface, and the plane is taken again at the next step.
@@ -167,8 +169,15 @@ impl Simulation {
                 }
                 let shape = &obstacle.shape;
                 let (ahead, now) = (predicted(node) - offsets[o], x - offsets[o]);
-                if shape.contains(&ahead, dim, reach) || shape.contains(&now, dim, reach) {
-                    contacts.push(contact_on(shape, node, o, shape.nearest_face(&ahead, dim).face, &ahead));
+                // A node that is in the obstacle now but will have left it (a node at the lip of a
+                // nozzle's bore moving out through the open end: it touches the mantle and the
+                // end face, and is outside beyond the end face) is held on the face it touches
+                // now, where the face of least depth at the predicted position would be the one
+                // it leaves through (holding it back).
+                let leaving = !shape.contains(&ahead, dim, reach);
+                if !leaving || shape.contains(&now, dim, reach) {
+                    let face = shape.nearest_face(if leaving { &now } else { &ahead }, dim).face;
+                    contacts.push(contact_on(shape, node, o, face, &ahead));
                 }
             }
         }
