@@ -160,21 +160,21 @@ pub fn reuse_old_cells(m: &mut TetMesh, old: &[[usize; 4]], alive: &[bool], floo
             }
         }
     }
-    let mut clusters: HashMap<usize, (Vec<usize>, Vec<[usize; 4]>)> = HashMap::new();
-    let mut first = vec![usize::MAX; n];
+    // The clusters in the order of their first item (the union-find's roots depend on the order
+    // the hash map visits the faces, which differs between runs; the clusters change `m` in
+    // turn, so their order must not): the new-only tetrahedra and the old-only ones of each.
+    let mut clusters: Vec<(Vec<usize>, Vec<[usize; 4]>)> = Vec::new();
+    let mut cluster_of_root: HashMap<usize, usize> = HashMap::new();
     for i in 0..n {
         let r = find(&mut parent, i);
-        first[r] = first[r].min(i);
-        let entry = clusters.entry(r).or_default();
-        if i < a.len() { entry.0.push(a[i]) } else { entry.1.push(b[i - a.len()]) }
+        let c = *cluster_of_root.entry(r).or_insert_with(|| {
+            clusters.push(Default::default());
+            clusters.len() - 1
+        });
+        if i < a.len() { clusters[c].0.push(a[i]) } else { clusters[c].1.push(b[i - a.len()]) }
     }
-    // In the order of their first item (the union-find's roots depend on the order the hash map
-    // visits the faces, which differs between runs; the clusters change `m` in turn, so their
-    // order must not).
-    let mut clusters: Vec<(usize, (Vec<usize>, Vec<[usize; 4]>))> = clusters.into_iter().collect();
-    clusters.sort_unstable_by_key(|(r, _)| first[*r]);
     let mut reused = 0;
-    for (_, (ids, olds)) in &clusters {
+    for (ids, olds) in &clusters {
         if ids.is_empty() || olds.is_empty() {
             continue;
         }
