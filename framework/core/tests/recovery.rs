@@ -500,10 +500,8 @@ fn triangle_distance(mesh: &Mesh, t: usize, x: &Vector3<f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// On a non-convex (L-shaped, jittered) mesh the ring search returns the truly nearest cell: its
-/// distance equals the brute-force minimum over all cells (round-off tolerance EXACT on O(1)).
-#[test]
-fn nearest_cell_on_a_non_convex_mesh() {
+/// The jittered unit square of 10 × 10 cells without its upper right quarter (non-convex).
+fn l_shape() -> Mesh {
     let mut mesh = square(10, true);
     let keep: Vec<usize> = (0..mesh.n_cells())
         .filter(|&c| {
@@ -514,6 +512,14 @@ fn nearest_cell_on_a_non_convex_mesh() {
     mesh.cells = keep.iter().flat_map(|&c| mesh.cell(c).to_vec()).collect();
     mesh.cell_block = vec![0; keep.len()];
     mesh.validate().unwrap();
+    mesh
+}
+
+/// On a non-convex (L-shaped, jittered) mesh the ring search returns the truly nearest cell: its
+/// distance equals the brute-force minimum over all cells (round-off tolerance EXACT on O(1)).
+#[test]
+fn nearest_cell_on_a_non_convex_mesh() {
+    let mesh = l_shape();
     let locator = CellLocator::new(&mesh).unwrap();
     let mut random = Random(17);
     for _ in 0..400 {
@@ -523,6 +529,33 @@ fn nearest_cell_on_a_non_convex_mesh() {
         assert!((location.distance - brute).abs() < EXACT, "{x}: locator {} vs brute force {brute}", location.distance);
         assert!((triangle_distance(&mesh, location.cell, &x) - brute).abs() < EXACT);
     }
+}
+
+/// `containing` answers "is `x` in the mesh" as the brute force over all cells does (the point in
+/// some cell within the barycentric tolerance), on the non-convex L-shaped mesh and on points
+/// inside, outside and beyond the grid's box; where it finds a cell, that cell holds `x` and
+/// `locate` agrees (distance 0).
+#[test]
+fn containing_finds_exactly_the_points_in_the_mesh() {
+    let mesh = l_shape();
+    let locator = CellLocator::new(&mesh).unwrap();
+    let mut random = Random(29);
+    let (mut inside, mut outside) = (0, 0);
+    for _ in 0..400 {
+        let x = Vector3::new(1.6 * random.next() - 0.3, 1.6 * random.next() - 0.3, 0.0);
+        let brute = (0..mesh.n_cells()).any(|t| triangle_distance(&mesh, t, &x) == 0.0);
+        let found = locator.containing(&x, None);
+        assert_eq!(found.is_some(), brute, "{x}: containing {found:?}, brute force inside = {brute}");
+        if let Some(location) = found {
+            assert_eq!(triangle_distance(&mesh, location.cell, &x), 0.0, "{x}: cell {}", location.cell);
+            assert_eq!(locator.locate(&x, None).distance, 0.0);
+            inside += 1;
+        } else {
+            assert!(locator.locate(&x, None).distance > 0.0);
+            outside += 1;
+        }
+    }
+    assert!(inside > 100 && outside > 100, "{inside} inside, {outside} outside: both kinds tried");
 }
 
 /// The ring search does not stop at the first cells it meets: of four small separate squares, one

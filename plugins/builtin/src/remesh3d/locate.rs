@@ -58,12 +58,11 @@ impl<'a> SourceLocator<'a> {
 
     /// Whether `x` lies in a cell of the old mesh (within the locator's tolerance).
     pub fn contains(&self, x: Vector3<f64>) -> bool {
-        self.cells.locate(&x, None).distance == 0.0
+        self.cells.containing(&x, None).is_some()
     }
 
     /// The old cell containing `x`, else the one with the nearest centroid.
     pub fn source_cell(&self, x: Vector3<f64>) -> usize {
-        let found = self.cells.locate(&x, None);
-        if found.distance == 0.0 { found.cell } else { self.nearest(x) }
+        self.cells.containing(&x, None).map_or_else(|| self.nearest(x), |found| found.cell)
     }
 }

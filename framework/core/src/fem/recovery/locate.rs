@@ -132,16 +132,23 @@ impl<'m> CellLocator<'m> {
     /// `x` must be finite ([`interpolate_at`] checks it).
     pub fn locate(&self, x: &Vector3<f64>, hint: Option<usize>) -> Location {
         let x = if self.mesh.dim == 2 { Vector3::new(x.x, x.y, 0.0) } else { *x };
+        self.containing(&x, hint).unwrap_or_else(|| self.nearest(&x, self.bucket_of(&x)))
+    }
+
+    /// The cell containing `x` (barycentrics of `x`), or `None` if `x` is in no cell: the hint
+    /// cell, then the cells of the point's bucket, without the nearest-cell search of
+    /// [`Self::locate`] (for a query that only asks whether `x` is in the mesh, such as a
+    /// remesher's test of a candidate cell: most of its queries lie outside, and the ring search
+    /// would cost far more than the answer). A cell holds `x` only if its bounding box does, so
+    /// it is registered in `x`'s bucket; `x` must be finite.
+    pub fn containing(&self, x: &Vector3<f64>, hint: Option<usize>) -> Option<Location> {
+        let x = if self.mesh.dim == 2 { Vector3::new(x.x, x.y, 0.0) } else { *x };
         if let Some(c) = hint.filter(|&c| c < self.inverse.len())
             && let Some(found) = self.inside(c, &x)
         {
-            return found;
+            return Some(found);
         }
-        let b0 = self.bucket_of(&x);
-        if let Some(found) = self.bucket(self.flat(b0)).iter().find_map(|&c| self.inside(c, &x)) {
-            return found;
-        }
-        self.nearest(&x, b0)
+        self.bucket(self.flat(self.bucket_of(&x))).iter().find_map(|&c| self.inside(c, &x))
     }
 
     /// Ring search for the cell closest to `x`: stops before ring `r` once the best distance is at
