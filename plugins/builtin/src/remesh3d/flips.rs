@@ -47,10 +47,11 @@ fn min_score(m: &TetMesh, floor: &Floor, tets: &[[usize; 4]]) -> f64 {
     let mut s = f64::INFINITY;
     for &t in tets {
         let x = m.corners(t);
-        if quality(x).is_nan() || quality(x) <= ROBUST_QUALITY {
+        let q = quality(x);
+        if q.is_nan() || q <= ROBUST_QUALITY {
             return f64::NEG_INFINITY;
         }
-        s = s.min(floor.score(x));
+        s = s.min(floor.score_with_quality(x, q));
     }
     s
 }

@@ -19,7 +19,11 @@ impl Floor {
     /// `s = min(q/q_min, θ_min/θ_bound)` over the required terms (`q` alone when neither is), so
     /// that `s ≥ 1` exactly when both bounds hold; `s ≤ 0` for a flat or inverted tetrahedron.
     pub fn score(&self, t: [Vector3<f64>; 4]) -> f64 {
-        let q = quality(t);
+        self.score_with_quality(t, quality(t))
+    }
+
+    /// [`Floor::score`] of `t` whose quality `q = quality(t)` the caller has computed already.
+    pub fn score_with_quality(&self, t: [Vector3<f64>; 4], q: f64) -> f64 {
         if q <= 0.0 || q.is_nan() {
             return q.min(0.0);
         }

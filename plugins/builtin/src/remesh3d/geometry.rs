@@ -37,23 +37,26 @@ pub fn centroid(t: [Vector3<f64>; 4]) -> Vector3<f64> {
 /// vertex `i`. A sliver (four nearly coplanar points, edges all near the spacing) has a dihedral
 /// angle near 0 (and one near π) although no edge is short. 0 for a degenerate tetrahedron.
 pub fn min_dihedral(t: [Vector3<f64>; 4]) -> f64 {
-    // Face opposite vertex i, and an outward normal of it (pointing away from vertex i).
+    // Face opposite vertex i (its other vertices in ascending order), and an outward normal of it
+    // (pointing away from vertex i); no normal for a degenerate face.
     let normal = |i: usize| -> Option<Vector3<f64>> {
-        let f: Vec<Vector3<f64>> = (0..4).filter(|&k| k != i).map(|k| t[k]).collect();
-        let n = (f[1] - f[0]).cross(&(f[2] - f[0]));
-        let n = if n.dot(&(t[i] - f[0])) > 0.0 { -n } else { n };
+        let [a, b, c] = [0, 1, 2].map(|k| t[if k < i { k } else { k + 1 }]);
+        let n = (b - a).cross(&(c - a));
+        let n = if n.dot(&(t[i] - a)) > 0.0 { -n } else { n };
         let len = n.norm();
         (len > 0.0 && len.is_finite()).then(|| n / len)
     };
-    let normals: Option<Vec<Vector3<f64>>> = (0..4).map(normal).collect();
-    let Some(n) = normals else { return 0.0 };
-    let mut smallest = std::f64::consts::PI;
+    let (Some(n0), Some(n1), Some(n2), Some(n3)) = (normal(0), normal(1), normal(2), normal(3)) else { return 0.0 };
+    let n = [n0, n1, n2, n3];
+    // `acos` decreases, so the smallest angle is the one of the largest cosine `−n_i·n_j`: one
+    // `acos` instead of six (this is the floor's test of every candidate of every flip).
+    let mut largest_cosine = -1.0_f64;
     for i in 0..4 {
         for j in i + 1..4 {
-            smallest = smallest.min((-n[i].dot(&n[j])).clamp(-1.0, 1.0).acos());
+            largest_cosine = largest_cosine.max(-n[i].dot(&n[j]));
         }
     }
-    smallest
+    largest_cosine.clamp(-1.0, 1.0).acos()
 }
 
 /// Shape quality `q = V / (ℓ³/(6√2))` with `ℓ² = Σ|e|²/6` over the six edges

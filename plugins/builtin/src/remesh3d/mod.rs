@@ -79,7 +79,8 @@
 //! **Not done**: removal of particles where the flow compresses them (only the merging below
 //! `merge_factor·h`), free-surface refinement and coarsening beyond the insertion and the
 //! merging, adaptive spacing, and a local retriangulation of interior slivers that keeps every
-//! particle (the repair removes one). The insertion cut the 3D dam break's volume loss from 16 %
+//! particle (the repair removes one, and each repair round tetrahedralises the whole cloud
+//! again: a third to a half of a remesh's time where a round is tried, docs/performance.md). The insertion cut the 3D dam break's volume loss from 16 %
 //! to 1.9 % by `T = 3.2` under the alpha shape alone (tests/tests/dam_break_3d.rs).
 
 mod alpha_shape;

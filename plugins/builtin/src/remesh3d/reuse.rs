@@ -132,6 +132,11 @@ pub fn reuse_old_cells(m: &mut TetMesh, old: &[[usize; 4]], alive: &[bool], floo
         .copied()
         .filter(|t| !new_keys.contains(&tet_key(*t)) && t.iter().all(|&v| alive.get(v) == Some(&true)))
         .collect();
+    if b.is_empty() {
+        // No old tetrahedron to put back (none at rest, or all of them are in `m` already): every
+        // cluster below would be skipped, and building them costs as much as the flips.
+        return 0;
+    }
     // Faces of the new and the old mesh (to tell which faces separate clusters).
     let face_set = |tets: &mut dyn Iterator<Item = [usize; 4]>| -> HashSet<[usize; 3]> {
         tets.flat_map(|t| faces(t).map(face_key)).collect()
