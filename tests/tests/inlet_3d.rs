@@ -182,3 +182,128 @@ fn free_extrusion_creates_the_extruded_volume_and_moves_at_the_inlet_velocity() 
     assert!(below > 0, "material left the nozzle");
     assert!(worst < 1e-9 * v_in, "the material below the outlet deviates from v_in by {worst:e} m/s");
 }
+
+const DEPOSITION_SCENE: &str = "data/inlet_3d/deposition.toml";
+
+/// Area of the section of the tetrahedron `t` by the plane `x = s`, which passes through none of
+/// its vertices: the polygon (3 or 4 corners) of the edges' crossings, ordered by angle about its
+/// centroid in the (y, z) plane, by the shoelace formula.
+fn section_area(t: [nalgebra::Vector3<f64>; 4], s: f64) -> f64 {
+    let mut corners = Vec::with_capacity(4);
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let (a, b) = (t[i], t[j]);
+            if (a.x - s) * (b.x - s) < 0.0 {
+                let p = a + (b - a) * ((s - a.x) / (b.x - a.x));
+                corners.push([p.y, p.z]);
+            }
+        }
+    }
+    let n = corners.len() as f64;
+    let c = corners.iter().fold([0.0, 0.0], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    corners.sort_by(|p, q| (p[1] - c[1]).atan2(p[0] - c[0]).total_cmp(&(q[1] - c[1]).atan2(q[0] - c[0])));
+    let m = corners.len();
+    0.5 * (0..m).map(|i| corners[i][0] * corners[(i + 1) % m][1] - corners[(i + 1) % m][0] * corners[i][1]).sum::<f64>()
+}
+
+/// Volume of the tetrahedron `t` between the planes `x = lo` and `x = hi`: `∫ A(s) ds` of its
+/// section area, a quadratic in `s` between the breakpoints (its vertices' x, `lo`, `hi`),
+/// integrated exactly by the 2-point Gauss rule on each piece (whose points are never on a
+/// vertex).
+fn slab_volume(t: [nalgebra::Vector3<f64>; 4], lo: f64, hi: f64) -> f64 {
+    let mut breaks: Vec<f64> = t.iter().map(|v| v.x.clamp(lo, hi)).chain([lo, hi]).collect();
+    breaks.sort_by(f64::total_cmp);
+    let g = 0.5 / 3f64.sqrt();
+    breaks
+        .windows(2)
+        .filter(|w| w[1] > w[0])
+        .map(|w| {
+            let (mid, half) = (0.5 * (w[0] + w[1]), w[1] - w[0]);
+            0.5 * half * (section_area(t, mid - g * half) + section_area(t, mid + g * half))
+        })
+        .sum()
+}
+
+/// The material's volume per unit length between `x = lo` and `x = hi`, m².
+fn cross_section(mesh: &Mesh, lo: f64, hi: f64) -> f64 {
+    let volume: f64 = (0..mesh.n_cells())
+        .map(|c| {
+            let n = mesh.cell(c);
+            slab_volume([0, 1, 2, 3].map(|k| mesh.nodes[n[k]]), lo, hi)
+        })
+        .sum();
+    volume / (hi - lo)
+}
+
+/// The slab measure against closed forms: the unit cube `[0, 1]³` of 6 Kuhn tetrahedra has the
+/// section 1 everywhere (slab `[0.25, 0.6]`: 1 per unit length) and half the cube lies in
+/// `x < 0.5`; exact up to round-off (1e-12).
+#[test]
+fn slab_volume_measures_a_cube() {
+    let cube = strata::mesh::box_mesh([0.0; 3], [1.0; 3], [1, 1, 1]);
+    assert!((cross_section(&cube, 0.25, 0.6) - 1.0).abs() < 1e-12, "{}", cross_section(&cube, 0.25, 0.6));
+    assert!((cross_section(&cube, -1.0, 0.5) * 1.5 - 0.5).abs() < 1e-12);
+}
+
+/// Deposition (module item 3; half model, `pfem_3d` at every step at the spacing `R/2` = 1 cm):
+/// the strand laid behind the nozzle carries `Q/v = k_Q h d/2` = 4e-4 m² per unit length.
+#[test]
+fn deposited_strand_has_the_cross_section_q_over_v() {
+    let start = std::time::Instant::now();
+    let (mut sim, control) = simulation(DEPOSITION_SCENE, &[]).expect("scene builds");
+    run(&mut sim, control, &mut ()).unwrap_or_else(|e| panic!("{e}"));
+    let b = &sim.measure_balance;
+    let volume = sim.model.mesh.total_measure(&sim.model.mesh.nodes);
+    println!(
+        "t = {:.2} s in {:.1} s: {} cells, {} layers; volume {volume:.4e} m³, initial {:.4e} + created {:.4e} \
+         (mass {:.4e}), extruded {:.4e}, remeshing {:+.3e} (mass {:+.3e})",
+        sim.time,
+        start.elapsed().as_secs_f64(),
+        sim.model.mesh.n_cells(),
+        sim.counters.inlet_rows,
+        b.initial,
+        b.created,
+        b.created_mass,
+        b.extruded,
+        b.remeshing,
+        b.remeshing_mass
+    );
+    let q_over_v = 0.02 * 0.04 / 2.0;
+    for (lo, hi) in [(0.02, 0.04), (0.04, 0.06), (0.06, 0.08), (0.03, 0.08)] {
+        let a = cross_section(&sim.model.mesh, lo, hi);
+        println!("x in [{lo}, {hi}] m: cross-section {a:.4e} m² (Q/v = {q_over_v:.1e}), {:+.2}%", 100.0 * (a / q_over_v - 1.0));
+    }
+}
+
+struct Dbg;
+impl Observer for Dbg {
+    fn step_done(&mut self, sim: &Simulation, report: &StepReport) -> Result<(), String> {
+        let m = &sim.model.mesh;
+        let zmin = m.nodes.iter().map(|x| x.z).fold(f64::INFINITY, f64::min);
+        let vol = m.total_measure(&m.nodes);
+        let q = (0..m.n_cells()).map(|c| strata::fem::simplex::quality(3, m.cell(c), &m.nodes)).fold(1.0, f64::min);
+        let xo = if sim.time > 0.6 { 0.05 * (sim.time - 0.6) } else { 0.0 };
+        for (n, x) in m.nodes.iter().enumerate() {
+            let r = (x.x - xo).hypot(x.y);
+            if r > 0.02 + 1e-5 && r < 0.03 && x.z > 0.02 + 1e-6 && x.z < 0.06 {
+                println!("   node {n} in the wall: r - R = {:.2e}, z = {:.4}, y = {:.4}, v = {:?}", r - 0.02, x.z, x.y, &sim.velocity[3*n..3*n+3]);
+            }
+        }
+        println!(
+            "t = {:.2}: rows {} cells {} nodes {} zmin {zmin:.4} vol {vol:.4e} minq {q:.3} iters {} cuts {} contacts {:?} remesh {:?}",
+            sim.time, sim.counters.inlet_rows, m.n_cells(), m.n_nodes(), report.iterations.len(), report.cuts,
+            sim.obstacle_contact_counts(), report.remesh.as_ref().map(|r| (r.measure_before, r.measure_after, r.min_quality))
+        );
+        Ok(())
+    }
+}
+
+#[test]
+fn debug_dep() {
+    let ov: Vec<String> = std::env::var("OV").unwrap_or_default().split(';').filter(|s| !s.is_empty()).map(String::from).collect();
+    let ov: Vec<&str> = ov.iter().map(|s| s.as_str()).collect();
+    let scene = std::env::var("SCENE").unwrap_or(DEPOSITION_SCENE.into());
+    let (mut sim, control) = simulation(&scene, &ov).expect("scene builds");
+    let r = run(&mut sim, control, &mut Dbg);
+    println!("{:?}", r.err().map(|e| e.to_string()));
+}

@@ -7,9 +7,10 @@
 //! `B(t_{n+1})` grown by the touch tolerance, or when it was in contact at the last step and the
 //! obstacle still pushes it (the normal reaction `λ = R·n ≥ 0`, `n` the outward normal of the
 //! face). The face is the one of least penetration depth at the predicted position (kept from the
-//! last step for a node already in contact; at the current position for a node predicted to leave
-//! the obstacle: a node at the lip of a nozzle's bore keeps to the mantle it slides on instead of
-//! the end face it leaves through); the contact holds the node on the face's tangent plane at its predicted
+//! last step for a node already in contact; for a node predicted to leave the obstacle away from
+//! that face, another face it touches now that it leaves less, [`contact_face`]: a node at the lip
+//! of a nozzle's bore keeps to the mantle it slides on instead of the end face it leaves through);
+//! the contact holds the node on the face's tangent plane at its predicted
 //! position, `n·(x_{n+1} − p − o(t)) = 0` (`p` the projection in the obstacle's frame, `o(t)` its
 //! translation): exact on plane faces; on a curved face of radius `R` a node sliding by `s` in a
 //! step ends `s²/(2R)` off the surface, and the plane is taken again at the next step.
@@ -106,6 +107,29 @@ fn offset_before(o: &RigidObstacle, t: f64) -> Result<Vector3<f64>, String> {
     o.offset_before(t).map_err(|e| format!("motion of obstacle `{}`: {e}", o.name))
 }
 
+/// The face a node that is in `shape` now (`now`, or predicted at `ahead`) is held on: the face of
+/// least depth at `ahead`, unless the node is predicted to leave the shape moving away from that
+/// face (`n·(ahead − now) > 0`) while it touches another face now (depth ≤ `touch`) that it moves
+/// away from less: then that one. A node at the lip of a nozzle's bore, moving down and out
+/// through the open end, touches the mantle and the end face; the end face is the one of least
+/// depth below the outlet, but it only slides along the mantle (holding it on the end face's plane
+/// would hold it back for a step).
+fn contact_face(shape: &Shape, now: &Vector3<f64>, ahead: &Vector3<f64>, dim: usize, touch: f64) -> usize {
+    let nearest = shape.nearest_face(ahead, dim).face;
+    if shape.contains(ahead, dim, touch) {
+        return nearest;
+    }
+    let separation = |face: usize| shape.plane(face, now).normal.dot(&(ahead - now));
+    shape
+        .faces(dim)
+        .into_iter()
+        .filter(|&f| f != nearest && shape.depth(f, now) <= touch)
+        .map(|f| (f, separation(f)))
+        .filter(|&(_, rate)| rate < separation(nearest))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(nearest, |(f, _)| f)
+}
+
 /// A contact of `node` with face `face` of obstacle `obstacle`, on the face's plane at `x`
 /// (obstacle frame).
 pub(crate) fn contact_on(shape: &Shape, node: usize, obstacle: usize, face: usize, x: &Vector3<f64>) -> Contact {
@@ -169,14 +193,8 @@ impl Simulation {
                 }
                 let shape = &obstacle.shape;
                 let (ahead, now) = (predicted(node) - offsets[o], x - offsets[o]);
-                // A node that is in the obstacle now but will have left it (a node at the lip of a
-                // nozzle's bore moving out through the open end: it touches the mantle and the
-                // end face, and is outside beyond the end face) is held on the face it touches
-                // now, where the face of least depth at the predicted position would be the one
-                // it leaves through (holding it back).
-                let leaving = !shape.contains(&ahead, dim, reach);
-                if !leaving || shape.contains(&now, dim, reach) {
-                    let face = shape.nearest_face(if leaving { &now } else { &ahead }, dim).face;
+                if shape.contains(&ahead, dim, reach) || shape.contains(&now, dim, reach) {
+                    let face = contact_face(shape, &now, &ahead, dim, reach);
                     contacts.push(contact_on(shape, node, o, face, &ahead));
                 }
             }
