@@ -8,10 +8,6 @@
 //!    rest): the stress-free volume created equals `∫ Q dt` within one layer's volume `A s`, and
 //!    `∫ Q dt = created + A · gap` exactly (`gap` the disk's distance below the inlet level); the
 //!    material that left the nozzle moves as a rigid plug at `v_in = Q/A`.
-//! 3. **Deposition** on a sticking bed with `pfem_3d` remeshing, the half model
-//!    (`tests/data/inlet_3d/deposition.toml`): the strand's cross-section behind the nozzle
-//!    approaches `Q/v = k_Q h d/2`.
-//! 4. Scene errors: a bad inlet disk, a 3D nozzle on a 2D mesh, an unknown symmetry word.
 
 use std::collections::HashMap;
 use std::path::Path;

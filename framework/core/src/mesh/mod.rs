@@ -12,6 +12,7 @@ mod gmsh;
 mod prism;
 mod section;
 mod sets;
+mod slice;
 mod structured;
 mod swept;
 
@@ -21,6 +22,7 @@ pub use gmsh::{GmshError, parse_gmsh, read_gmsh};
 pub use prism::split_prism;
 pub use section::Section;
 pub use sets::FacetSet;
+pub use slice::{PlaneCut, SlicePlane, slice};
 pub use structured::{box_mesh, quadrilateral_mesh, rectangle_mesh};
 pub use swept::{
     SweepLayer, SweepStation, SweptMesh, WALL_BLOCK, stack_sections_2d, straight_wall_2d_longitudinal, sweep,
