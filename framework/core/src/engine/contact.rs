@@ -138,6 +138,11 @@ pub(crate) fn contact_on(shape: &Shape, node: usize, obstacle: usize, face: usiz
 }
 
 impl Simulation {
+    /// The obstacles' translations at the start `t` of a step.
+    pub(super) fn offsets_at(&self, t: f64) -> Result<Vec<Vector3<f64>>, String> {
+        self.model.process.obstacles.iter().map(|o| offset_at(o, t)).collect()
+    }
+
     /// The obstacles' translations at the end `t` of an attempt.
     fn offsets_before(&self, t: f64) -> Result<Vec<Vector3<f64>>, String> {
         self.model.process.obstacles.iter().map(|o| offset_before(o, t)).collect()
@@ -213,7 +218,7 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         let offsets = self.offsets_before(t)?;
-        let tolerance = PENETRATION * self.mean_cell_size();
+        let tolerance = self.penetration_tolerance();
         let n_nodes = self.model.mesh.n_nodes();
         let mut touching = vec![Vec::new(); n_nodes];
         for c in &self.contact.nodes {
@@ -471,6 +476,11 @@ impl Simulation {
     }
 
     /// `sqrt(mean cell measure)` (2D) or its cube root (3D): the mean cell size.
+    /// The depth in an obstacle a node may have after a converged step, `PENETRATION · h`.
+    pub(super) fn penetration_tolerance(&self) -> f64 {
+        PENETRATION * self.mean_cell_size()
+    }
+
     fn mean_cell_size(&self) -> f64 {
         let mesh = &self.model.mesh;
         let n = mesh.n_cells().max(1) as f64;

@@ -21,6 +21,7 @@ mod prepare;
 mod process;
 mod projection;
 mod remesh;
+mod remesh_obstacles;
 mod run;
 mod settings;
 mod simulation;

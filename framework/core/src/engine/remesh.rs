@@ -1,5 +1,6 @@
-//! Remeshing within a step: call the remesher of every PFEM body that is due and hand the new
-//! connectivity to the state transfer (`transfer.rs`).
+//! Remeshing within a step: call the remesher of every PFEM body that is due, remove the new
+//! cells in the obstacles (`remesh_obstacles.rs`) and hand the new connectivity to the state
+//! transfer (`transfer.rs`).
 
 use super::bodies::{PfemBody, body_mesh, merge, unchanged};
 use super::simulation::Simulation;
@@ -32,6 +33,8 @@ impl Simulation {
                 new_index[old] = Some(new);
             }
         }
+        let (remeshed, removed) = self.remove_cells_in_obstacles(remeshed)?;
+        self.counters.cells_in_obstacles += removed;
         let mass_before = self.stress_free_measure();
         let (change, report) = MeshChange::of_remesh(remeshed);
         self.transfer_state(change, None)?;

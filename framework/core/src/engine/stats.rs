@@ -124,4 +124,7 @@ pub struct RunCounters {
     pub contact_passes: usize,
     /// Layers started as new PFEM bodies (engine/layers.rs), after the first.
     pub layers_started: usize,
+    /// Cells of a remeshed mesh removed because their centroid was in an obstacle
+    /// (engine/remesh_obstacles.rs).
+    pub cells_in_obstacles: usize,
 }

@@ -346,6 +346,7 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         inlet_rows,
         contact_passes,
         layers_started,
+        cells_in_obstacles,
     } = *c;
     vec![
         ("steps", steps),
@@ -361,6 +362,7 @@ fn counter_entries(c: &RunCounters) -> Vec<(&'static str, usize)> {
         ("inlet_rows", inlet_rows),
         ("contact_passes", contact_passes),
         ("layers_started", layers_started),
+        ("cells_in_obstacles", cells_in_obstacles),
     ]
 }
 
@@ -381,6 +383,7 @@ fn counters_from(saved: &BTreeMap<String, usize>) -> RunCounters {
         inlet_rows: get("inlet_rows"),
         contact_passes: get("contact_passes"),
         layers_started: get("layers_started"),
+        cells_in_obstacles: get("cells_in_obstacles"),
     }
 }
 
