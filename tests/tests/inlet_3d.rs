@@ -181,6 +181,14 @@ fn free_extrusion_creates_the_extruded_volume_and_moves_at_the_inlet_velocity() 
 
 const DEPOSITION_SCENE: &str = "data/inlet_3d/deposition.toml";
 
+/// Half model of the deposition: rate `Q = k_Q v h d/2` (m³/s), nozzle speed `v` (m/s), standoff
+/// `h` (the outlet's height, m), and the half disk's area `A = 3 R²/2` (half the 2-ring 12-gon,
+/// [`DISK_AREA`]), m².
+const HALF_RATE: f64 = 1.0 * SPEED * STANDOFF * 2.0 * RADIUS / 2.0;
+const SPEED: f64 = 0.05;
+const STANDOFF: f64 = 0.02;
+const HALF_DISK_AREA: f64 = DISK_AREA / 2.0;
+
 /// Area of the section of the tetrahedron `t` by the plane `x = s`, which passes through none of
 /// its vertices: the polygon (3 or 4 corners) of the edges' crossings, ordered by angle about its
 /// centroid in the (y, z) plane, by the shoelace formula.
@@ -241,65 +249,141 @@ fn slab_volume_measures_a_cube() {
     assert!((cross_section(&cube, -1.0, 0.5) * 1.5 - 0.5).abs() < 1e-12);
 }
 
-/// Deposition (module item 3; half model, `pfem_3d` at every step at the spacing `R/2` = 1 cm):
-/// the strand laid behind the nozzle carries `Q/v = k_Q h d/2` = 4e-4 m² per unit length.
+/// Deposition (module item 3; the half model, `pfem_3d` at every step at the spacing `s = R/2`
+/// = 1 cm, `tests/data/inlet_3d/deposition.toml`) over 3 s: the nozzle lays 0.12 m of strand at
+/// `v` = 5 cm/s after waiting 0.6 s, with `Q = k_Q v h d/2` = 2e-5 m³/s all the time.
+///
+/// - **Inlet balance**: `extruded = ∫ Q dt = Q T` = 6e-5 m³ and `created + A·gap = extruded` to
+///   round-off (as in item 2).
+/// - **Mass balance**: the stress-free measure of the final mesh equals `initial + created_mass
+///   + remeshing_mass` to round-off (no other process makes or destroys material: the flow is
+///   isochoric, `V/J` is kept by the deformation); the remeshing term is reported, not removed.
+/// - **The strand's cross-section** behind the nozzle, `∫ A(x) dx / L` over the window
+///   `x ∈ [0.04, 0.08]` (one spacing past the start pile, which reaches `R + w` = 3 cm, to one
+///   spacing behind the rear wall at `t = T`, `x = 0.12 − R − w` = 0.09) and its 2 cm halves, is
+///   `Q/v = k_Q h d/2` = 4e-4 m² within the share of the material that the run did not carry at
+///   its entry volume: `|remeshing| / extruded` (cells the remesher added or removed, among them
+///   the cells across the nozzle's lip, engine/remesh_obstacles.rs) plus `|created_mass /
+///   created − 1|` (the inlet's material enters compressed by its entry pressure and expands in
+///   the strand). The polygonal disk adds nothing (`v_in = Q/A` with `A` the polygon's area).
+///   This bounds the strand's deviation if the changes spread evenly over the material; a change
+///   concentrated in the window could exceed it, which the test would report.
+///
+/// Measured (`cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture`,
+/// 60 s in the test profile): remeshing −1.93e-6 m³ (−3.2 % of `extruded`), created_mass
+/// / created − 1 = +1.6 %, tolerance 4.8 %; cross-section +2.44 % on [0.04, 0.06], −1.35 % on
+/// [0.06, 0.08], +0.55 % on [0.04, 0.08] (and +2.05 % on [0.02, 0.04], in the start's reach).
+/// Before the cells across the lip were removed, the remesher kept them and split their edges
+/// into the wall: the strand rose to `z` = 3.8 cm behind the nozzle (above the outlet face at
+/// 2 cm), the remeshing term was +1.2e-5 m³ (+20 %), the window's cross-section +40 %, and the
+/// run failed at `t` = 2.26 s on a cell inverted inside the wall.
 #[test]
+#[ignore = "about 60 s: cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture"]
 fn deposited_strand_has_the_cross_section_q_over_v() {
     let start = std::time::Instant::now();
     let (mut sim, control) = simulation(DEPOSITION_SCENE, &[]).expect("scene builds");
-    run(&mut sim, control, &mut ()).unwrap_or_else(|e| panic!("{e}"));
+    let mut wall = WallDepth::default();
+    run(&mut sim, control, &mut wall).unwrap_or_else(|e| panic!("{e}"));
+    assert!((sim.time - 3.0).abs() < 1e-9, "the run reaches its end");
     let b = &sim.measure_balance;
     let volume = sim.model.mesh.total_measure(&sim.model.mesh.nodes);
+    let mass = sim.stress_free_measure();
     println!(
-        "t = {:.2} s in {:.1} s: {} cells, {} layers; volume {volume:.4e} m³, initial {:.4e} + created {:.4e} \
-         (mass {:.4e}), extruded {:.4e}, remeshing {:+.3e} (mass {:+.3e})",
+        "t = {:.2} s in {:.1} s: {} cells, {} layers, {} cells removed in the obstacles; volume {volume:.4e} m³, \
+         initial {:.4e} + created {:.4e} (mass {:.4e}), extruded {:.4e}, remeshing {:+.3e} (mass {:+.3e}); \
+         stress-free {mass:.6e}; wall depth {:.2e} m (bound {:.2e})",
         sim.time,
         start.elapsed().as_secs_f64(),
         sim.model.mesh.n_cells(),
         sim.counters.inlet_rows,
+        sim.counters.cells_in_obstacles,
         b.initial,
         b.created,
         b.created_mass,
         b.extruded,
         b.remeshing,
-        b.remeshing_mass
+        b.remeshing_mass,
+        wall.deepest,
+        wall.bound,
     );
-    let q_over_v = 0.02 * 0.04 / 2.0;
-    for (lo, hi) in [(0.02, 0.04), (0.04, 0.06), (0.06, 0.08), (0.03, 0.08)] {
-        let a = cross_section(&sim.model.mesh, lo, hi);
-        println!("x in [{lo}, {hi}] m: cross-section {a:.4e} m² (Q/v = {q_over_v:.1e}), {:+.2}%", 100.0 * (a / q_over_v - 1.0));
+    let entered = HALF_RATE * sim.time;
+    assert!((b.extruded / entered - 1.0).abs() < ROUNDING, "extruded {:e} vs ∫Q dt {entered:e}", b.extruded);
+    let level = STANDOFF + INLET_HEIGHT;
+    let gap = level - sim.model.mesh.nodes[sim.model.mesh.node_sets["inlet"][0]].z;
+    assert!((0.0..SPACING).contains(&gap), "the disk is {gap} m below the level");
+    assert!(((b.created + HALF_DISK_AREA * gap) / entered - 1.0).abs() < ROUNDING, "created + A gap vs ∫Q dt");
+    let books = b.initial + b.created_mass + b.remeshing_mass;
+    assert!((mass / books - 1.0).abs() < ROUNDING, "stress-free measure {mass:e} vs the balance's {books:e}");
+    assert!(wall.deepest <= wall.bound, "a cell {:e} m deep in the wall (bound {:e})", wall.deepest, wall.bound);
+    let tolerance = b.remeshing.abs() / b.extruded + (b.created_mass / b.created - 1.0).abs();
+    let q_over_v = HALF_RATE / SPEED;
+    for (lo, hi) in [(0.02, 0.04), (0.04, 0.06), (0.06, 0.08), (0.04, 0.08)] {
+        let deviation = cross_section(&sim.model.mesh, lo, hi) / q_over_v - 1.0;
+        println!("x in [{lo}, {hi}] m: cross-section / (Q/v) − 1 = {:+.2}% (tolerance {:.2}%)", 100.0 * deviation, 100.0 * tolerance);
+        if lo >= 0.04 {
+            assert!(deviation.abs() <= tolerance, "x in [{lo}, {hi}]: cross-section off Q/v by {deviation:+.4}");
+        }
     }
 }
 
-struct Dbg;
-impl Observer for Dbg {
-    fn step_done(&mut self, sim: &Simulation, report: &StepReport) -> Result<(), String> {
-        let m = &sim.model.mesh;
-        let zmin = m.nodes.iter().map(|x| x.z).fold(f64::INFINITY, f64::min);
-        let vol = m.total_measure(&m.nodes);
-        let q = (0..m.n_cells()).map(|c| strata::fem::simplex::quality(3, m.cell(c), &m.nodes)).fold(1.0, f64::min);
-        let xo = if sim.time > 0.6 { 0.05 * (sim.time - 0.6) } else { 0.0 };
-        for (n, x) in m.nodes.iter().enumerate() {
-            let r = (x.x - xo).hypot(x.y);
-            if r > 0.02 + 1e-5 && r < 0.03 && x.z > 0.02 + 1e-6 && x.z < 0.06 {
-                println!("   node {n} in the wall: r - R = {:.2e}, z = {:.4}, y = {:.4}, v = {:?}", r - 0.02, x.z, x.y, &sim.velocity[3*n..3*n+3]);
+/// The deepest point of a cell in the nozzle wall after any step (its centroid and edge
+/// midpoints), and the largest bound it may have: a remesh leaves no such point deeper than the
+/// penetration tolerance `1e-3 h` (engine/remesh_obstacles.rs; `h` the mean cell size, below
+/// the spacing `s`), and in the step after it a point moves by at most `Δt max_n |v_n|` and the
+/// wall by `Δt v`, so it ends at most `1e-3 s + Δt (v + max_n |v_n|)` deep (the depth is
+/// 1-Lipschitz in the position).
+#[derive(Default)]
+struct WallDepth {
+    deepest: f64,
+    bound: f64,
+    /// The time of the last step's end.
+    time: f64,
+}
+
+impl Observer for WallDepth {
+    fn step_done(&mut self, sim: &Simulation, _report: &StepReport) -> Result<(), String> {
+        let wall = sim.model.process.obstacles.iter().find(|o| o.name == "nozzle_wall").ok_or("no nozzle wall")?;
+        let offset = wall.offset(sim.time)?;
+        let mesh = &sim.model.mesh;
+        let mut deepest = f64::NEG_INFINITY;
+        for c in 0..mesh.n_cells() {
+            let x = mesh.cell(c).iter().map(|&n| mesh.nodes[n]).collect::<Vec<_>>();
+            let mut samples = vec![(x[0] + x[1] + x[2] + x[3]) / 4.0];
+            (0..4).for_each(|i| samples.extend((i + 1..4).map(|j| (x[i] + x[j]) / 2.0)));
+            for p in samples {
+                deepest = deepest.max(wall.shape.nearest_face(&(p - offset), 3).depth);
             }
         }
-        println!(
-            "t = {:.2}: rows {} cells {} nodes {} zmin {zmin:.4} vol {vol:.4e} minq {q:.3} iters {} cuts {} contacts {:?} remesh {:?}",
-            sim.time, sim.counters.inlet_rows, m.n_cells(), m.n_nodes(), report.iterations.len(), report.cuts,
-            sim.obstacle_contact_counts(), report.remesh.as_ref().map(|r| (r.measure_before, r.measure_after, r.min_quality))
-        );
+        let speed = sim.velocity.chunks(3).map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+        let bound = 1e-3 * SPACING + (sim.time - self.time) * (SPEED + speed);
+        if deepest > self.deepest {
+            (self.deepest, self.bound) = (deepest, bound);
+        }
+        if deepest > bound {
+            return Err(format!("t = {}: a cell {deepest:e} m deep in the wall, bound {bound:e}", sim.time));
+        }
+        self.time = sim.time;
         Ok(())
     }
 }
 
+/// The default-tier part of item 3: the deposition until the nozzle has moved 1 cm (`t` = 0.8 s,
+/// where the material has reached the bed and flows out round the lip): no cell reaches into the
+/// wall deeper than [`WallDepth`]'s bound after any step, and the inlet balance holds. Before the
+/// cells across the lip were removed, the depth grew with the nozzle's travel: 1.75e-3 m at
+/// 0.7 s, 3.4e-3 m at 0.8 s (bound about 1e-3 m). Measured: `cargo test -p strata-tests --test
+/// inlet_3d the_nozzle_wall -- --nocapture`.
 #[test]
-fn debug_dep() {
-    let ov: Vec<String> = std::env::var("OV").unwrap_or_default().split(';').filter(|s| !s.is_empty()).map(String::from).collect();
-    let ov: Vec<&str> = ov.iter().map(|s| s.as_str()).collect();
-    let scene = std::env::var("SCENE").unwrap_or(DEPOSITION_SCENE.into());
-    let (mut sim, control) = simulation(&scene, &ov).expect("scene builds");
-    let r = run(&mut sim, control, &mut Dbg);
-    println!("{:?}", r.err().map(|e| e.to_string()));
+fn the_nozzle_wall_stays_out_of_the_cells_while_it_moves() {
+    let (mut sim, control) = simulation(DEPOSITION_SCENE, &["time.end=0.8"]).expect("scene builds");
+    let mut wall = WallDepth::default();
+    run(&mut sim, control, &mut wall).unwrap_or_else(|e| panic!("{e}"));
+    assert!((sim.time - 0.8).abs() < 1e-9, "the run reaches its end");
+    println!(
+        "{} cells removed in the obstacles; deepest point in the wall {:.2e} m (bound then {:.2e})",
+        sim.counters.cells_in_obstacles, wall.deepest, wall.bound
+    );
+    assert!(sim.counters.cells_in_obstacles > 0, "no cell across the lip: the case tests nothing");
+    let b = &sim.measure_balance;
+    assert!((b.extruded / (HALF_RATE * sim.time) - 1.0).abs() < ROUNDING, "extruded {:e}", b.extruded);
 }
