@@ -8,6 +8,15 @@
 //!    rest): the stress-free volume created equals `∫ Q dt` within one layer's volume `A s`, and
 //!    `∫ Q dt = created + A · gap` exactly (`gap` the disk's distance below the inlet level); the
 //!    material that left the nozzle moves as a rigid plug at `v_in = Q/A`.
+//! 3. **Deposition** of a strand (`tests/data/inlet_3d/deposition.toml`, the half model: a
+//!    sticking bed, `pfem_3d` at every step, the nozzle moving along +x at `v`): the strand behind
+//!    the nozzle has the cross-section `Q/v = k_Q h d/2` within the share of material the run
+//!    changed by remeshing and entry compression; the inlet and mass balances hold to round-off;
+//!    no cell reaches into the moving wall further than a step's relative motion (the full run is
+//!    ignored, 60 s; a 0.8 s run checks the wall in the default tier).
+//! 4. **Bad input** for the round nozzle: a disk off the inlet level, outside the bore, on the
+//!    wrong side of the symmetry plane or short of the hexagon's share of the disk,
+//!    `[nozzle.layer_bodies]` on a 3D mesh, an unknown `nozzle.symmetry`.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -319,7 +328,11 @@ fn deposited_strand_has_the_cross_section_q_over_v() {
     let q_over_v = HALF_RATE / SPEED;
     for (lo, hi) in [(0.02, 0.04), (0.04, 0.06), (0.06, 0.08), (0.04, 0.08)] {
         let deviation = cross_section(&sim.model.mesh, lo, hi) / q_over_v - 1.0;
-        println!("x in [{lo}, {hi}] m: cross-section / (Q/v) − 1 = {:+.2}% (tolerance {:.2}%)", 100.0 * deviation, 100.0 * tolerance);
+        println!(
+            "x in [{lo}, {hi}] m: cross-section / (Q/v) − 1 = {:+.2}% (tolerance {:.2}%)",
+            100.0 * deviation,
+            100.0 * tolerance
+        );
         if lo >= 0.04 {
             assert!(deviation.abs() <= tolerance, "x in [{lo}, {hi}]: cross-section off Q/v by {deviation:+.4}");
         }
@@ -354,7 +367,8 @@ impl Observer for WallDepth {
                 deepest = deepest.max(wall.shape.nearest_face(&(p - offset), 3).depth);
             }
         }
-        let speed = sim.velocity.chunks(3).map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+        let speed =
+            sim.velocity.chunks(3).map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
         let bound = 1e-3 * SPACING + (sim.time - self.time) * (SPEED + speed);
         if deepest > self.deepest {
             (self.deepest, self.bound) = (deepest, bound);
@@ -386,4 +400,27 @@ fn the_nozzle_wall_stays_out_of_the_cells_while_it_moves() {
     assert!(sim.counters.cells_in_obstacles > 0, "no cell across the lip: the case tests nothing");
     let b = &sim.measure_balance;
     assert!((b.extruded / (HALF_RATE * sim.time) - 1.0).abs() < ROUNDING, "extruded {:e}", b.extruded);
+}
+
+/// Bad input for the 3D nozzle (module item 4), on the deposition scene with one override each:
+/// every message names the key and what is allowed.
+#[test]
+fn bad_round_nozzle_settings_are_errors() {
+    let error = |overrides: &[&str]| simulation(DEPOSITION_SCENE, overrides).err().expect("an error");
+    // The disk 5 mm below the inlet level z = 0.02 + 0.015.
+    let e = error(&["nozzle.inlet_height=0.015"]);
+    assert!(e.contains("`nozzle.inlet_set` = \"top\"") && e.contains("inlet_height = 0.035"), "{e}");
+    // A disk of radius 2.5 cm in the bore of radius 2 cm.
+    let e = error(&["mesh.radius=0.025"]);
+    assert!(e.contains("`nozzle.inlet_set`") && e.contains("within the bore r ≤ d/2 = 0.02"), "{e}");
+    // The whole disk in the half model: nodes at y < 0.
+    let e = error(&["mesh.half=false"]);
+    assert!(e.contains("`nozzle.inlet_set`") && e.contains("and y ≥ origin[1]"), "{e}");
+    // A disk of radius 1.5 cm: 3 (1.5 cm)²/2 over π (2 cm)²/2 = 0.358 of the half disk.
+    let e = error(&["mesh.radius=0.015"]);
+    assert!(e.contains("0.358 of the half disk") && e.contains("at least the inscribed hexagon's 0.827"), "{e}");
+    let e = error(&["nozzle.layer_bodies={tying=\"transmission_matrix\"}"]);
+    assert!(e.contains("`[nozzle.layer_bodies]`") && e.contains("2D slot nozzle") && e.contains("leave it out"), "{e}");
+    let e = error(&["nozzle.symmetry=\"x\""]);
+    assert!(e.contains("`nozzle.symmetry` = \"x\"") && e.contains("allowed is \"y\""), "{e}");
 }

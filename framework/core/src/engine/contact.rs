@@ -487,3 +487,40 @@ impl Simulation {
         (mesh.total_measure(&mesh.nodes).abs() / n).powf(1.0 / mesh.dim as f64)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A nozzle wall: the tube `1 ≤ r ≤ 1.5` on `0 ≤ z ≤ 2` (the bore of radius 1, the outlet face
+    /// `z = 0`, faces 0 outer mantle, 1 bore, 2 outlet face, 3 top).
+    fn tube() -> Shape {
+        Shape::Cylinder {
+            base: Vector3::zeros(),
+            axis: Vector3::z(),
+            length: 2.0,
+            inner_radius: 1.0,
+            outer_radius: 1.5,
+        }
+    }
+
+    /// A node on the lip (`r = 1`, `z = 0`: on the bore and the outlet face, as the rim nodes of a
+    /// `cylinder` mesh of the material in the nozzle) moving down and out of the nozzle leaves
+    /// the tube through the outlet face, the face of least depth at its predicted position; it
+    /// slides along the bore, so it is held on the bore (face 1). A node moving down inside the
+    /// wall away from the bore leaves through the outlet face and is held on it (face 2); a node
+    /// predicted inside the wall is held on the face of least depth there.
+    #[test]
+    fn a_node_on_the_lip_leaving_the_nozzle_is_held_on_the_bore() {
+        let shape = tube();
+        let down = Vector3::new(0.0, 0.0, -0.01);
+        let lip = Vector3::new(1.0, 0.0, 0.0);
+        assert_eq!(shape.nearest_face(&(lip + down), 3).face, 2, "the outlet face is the shallowest below the lip");
+        assert_eq!(contact_face(&shape, &lip, &(lip + down), 3, 1e-12), 1);
+        let in_wall = Vector3::new(1.25, 0.0, 0.005);
+        assert_eq!(contact_face(&shape, &in_wall, &(in_wall + down), 3, 1e-12), 2);
+        let entering = Vector3::new(0.995, 0.0, 1.0);
+        let ahead = Vector3::new(1.01, 0.0, 1.0);
+        assert_eq!(contact_face(&shape, &entering, &ahead, 3, 1e-12), 1);
+    }
+}

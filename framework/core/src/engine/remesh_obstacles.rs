@@ -1,14 +1,18 @@
-//! The remeshed domain stays out of the rigid obstacles: a new cell whose centroid lies in an
-//! obstacle is removed.
+//! The remeshed domain stays out of the rigid obstacles: a new cell that reaches into an obstacle
+//! is removed.
 //!
 //! Contact holds the nodes (engine/contact.rs), not the cells: a convex edge of an obstacle (the
 //! lip of a nozzle, where the bore meets the outlet face) can run into a cell between a node below
 //! it and nodes on the bore above, none of them inside. The remesher does not know the obstacles,
 //! and its domain (the current mesh and the alpha shape, remesh3d) keeps such a cell at every
-//! remesh, so a moving nozzle's wall cuts ever deeper through the material it drags along until a
-//! cell inverts. A cell `c` is removed when its centroid `x̄_c = (1/(d+1)) Σ x_i` is deeper in an
+//! remesh and splits its long edges (remesh3d `insertion`) into particles inside the wall, which
+//! the contact then pushes out on the wall's far side: a moving nozzle's wall cuts ever deeper
+//! through the material it drags along, carries material over its outlet face, and a cell ends up
+//! inverted. A cell is removed when one of its samples, the centroid `(1/(d+1)) Σ x_i` and the
+//! edge midpoints `(x_i + x_j)/2` (where the remesher would insert a particle), is deeper in an
 //! obstacle `B(t)` (at its translation `o(t)` at the time of the remesh) than the depth the
-//! contact lets a node be (`PENETRATION · h`, engine/contact.rs): `depth_B(x̄_c − o(t)) > 1e-3 h`.
+//! contact lets a node be (`PENETRATION · h`, engine/contact.rs): `depth_B(x − o(t)) > 1e-3 h`.
+//! Between remeshes a cell can still reach into an obstacle by the relative motion of a step.
 //! The removed volume is the report's `measure_after − measure_before` like the remesher's own
 //! changes; facets of the named facet sets that are no longer a face of a cell are dropped with
 //! the cells; the nodes stay (a node of no cell is skipped by the solver).
@@ -20,8 +24,8 @@ use crate::plugin::{RemeshReport, Remeshed};
 use nalgebra::Vector3;
 use std::collections::HashSet;
 
-/// Whether each cell of `mesh` is kept: its centroid is no deeper than `tolerance` in any of the
-/// `obstacles` (a shape and its translation).
+/// Whether each cell of `mesh` is kept: its centroid and edge midpoints are no deeper than
+/// `tolerance` in any of the `obstacles` (a shape and its translation).
 pub(crate) fn cells_outside(mesh: &Mesh, obstacles: &[(&Shape, Vector3<f64>)], tolerance: f64) -> Vec<bool> {
     let per = mesh.nodes_per_cell();
     (0..mesh.n_cells())
@@ -84,13 +88,14 @@ mod tests {
     use super::*;
     use crate::mesh::box_mesh;
 
-    /// The unit cube of 6 Kuhn tetrahedra (`0 ≤ x_σ1 ≤ x_σ2 ≤ x_σ3 ≤ 1`, one per permutation σ):
-    /// the centroid of each is the permutation of `(1/4, 1/2, 3/4)` that gives `x_σk` the value
-    /// `k/4`, so the box obstacle `x ≥ 0.6` (moved from `x ≥ 0.5` by the offset 0.1) holds the
-    /// centroids of exactly the 2 with `x̄ = 3/4`, 0.15 deep; with the tolerance 0.2 none is
-    /// removed.
+    /// The unit cube of 6 Kuhn tetrahedra (`0 ≤ x_σ1 ≤ x_σ2 ≤ x_σ3 ≤ 1`, one per permutation σ,
+    /// vertices `0`, `e_σ3`, `e_σ3 + e_σ2`, `1`) and the box obstacle `x ≥ 0.6` (`x ≥ 0.5` moved by
+    /// the offset 0.1): where `x` is not the smallest coordinate (`σ1 ≠ x`), two vertices at
+    /// `x = 1` make an edge midpoint at `x = 1`, 0.4 deep, and the cell is removed (4 cells); where
+    /// it is, the vertices' `x` are `0, 0, 0, 1`, the deepest sample is a midpoint at `x = 1/2`,
+    /// outside, and the cell (centroid `x = 1/4`) is kept. With the tolerance 0.5 none is removed.
     #[test]
-    fn a_box_removes_the_cells_whose_centroid_it_holds() {
+    fn a_box_removes_the_cells_it_reaches_into() {
         let cube = box_mesh([0.0; 3], [1.0; 3], [1, 1, 1]);
         assert_eq!(cube.n_cells(), 6);
         let obstacle = Shape::Box { lower: Vector3::new(0.5, -1.0, -1.0), upper: Vector3::new(2.0, 2.0, 2.0) };
@@ -98,10 +103,10 @@ mod tests {
         let kept = cells_outside(&cube, &shapes, 1e-12);
         for (c, &k) in kept.iter().enumerate() {
             let x = cube.cell(c).iter().map(|&n| cube.nodes[n].x).sum::<f64>() / 4.0;
-            assert_eq!(k, x < 0.6, "cell {c}: centroid x = {x}");
+            assert_eq!(k, (x - 0.25).abs() < 1e-12, "cell {c}: centroid x = {x}");
         }
-        assert_eq!(kept.iter().filter(|&&k| !k).count(), 2);
-        assert!(cells_outside(&cube, &shapes, 0.2).iter().all(|&k| k));
+        assert_eq!(kept.iter().filter(|&&k| !k).count(), 4);
+        assert!(cells_outside(&cube, &shapes, 0.5).iter().all(|&k| k));
     }
 
     /// The lip of a nozzle: the tube `1 ≤ r ≤ 2`, `0 ≤ z ≤ 1` (bore of radius 1 above the outlet

@@ -874,7 +874,7 @@ mod tests {
             (format!("{c}\nradius = 0.05\nheight = 0.1\nsize = [1.0]"), "`mesh.size`/`corners`/`file` are not allowed"),
             (
                 "generator = \"box\"\nsize = [1.0, 1.0, 1.0]\ndivisions = [1, 1, 1]\nradius = 0.05".into(),
-                "`mesh.radius`/`height` are only allowed",
+                "`mesh.radius`/`height`/`half` are only allowed",
             ),
         ] {
             let e = mesh_of(&lines).unwrap_err();
