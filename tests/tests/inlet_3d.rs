@@ -416,10 +416,12 @@ fn bad_round_nozzle_settings_are_errors() {
     // The whole disk in the half model: nodes at y < 0.
     let e = error(&["mesh.half=false"]);
     assert!(e.contains("`nozzle.inlet_set`") && e.contains("and y ≥ origin[1]"), "{e}");
-    // A disk of radius 1.5 cm: 3 (1.5 cm)²/2 over π (2 cm)²/2 = 0.358 of the half disk.
+    // A disk of radius 1.5 cm: 3 (1.5 cm)²/2 = 3.375e-4 m² over π (2 cm)²/2 = 6.283e-4 m², 0.537 of the
+    // half disk.
     let e = error(&["mesh.radius=0.015"]);
-    assert!(e.contains("0.358 of the half disk") && e.contains("at least the inscribed hexagon's 0.827"), "{e}");
-    let e = error(&["nozzle.layer_bodies={tying=\"transmission_matrix\"}"]);
+    assert!(e.contains("0.537 of the half disk") && e.contains("at least the inscribed hexagon's 0.827"), "{e}");
+    // Layer bodies (with the tying they need) on the 3D mesh.
+    let e = error(&["effects.tying=true", "nozzle.layer_bodies={tying=\"transmission_matrix\"}"]);
     assert!(e.contains("`[nozzle.layer_bodies]`") && e.contains("2D slot nozzle") && e.contains("leave it out"), "{e}");
     let e = error(&["nozzle.symmetry=\"x\""]);
     assert!(e.contains("`nozzle.symmetry` = \"x\"") && e.contains("allowed is \"y\""), "{e}");

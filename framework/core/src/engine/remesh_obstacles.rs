@@ -13,6 +13,10 @@
 //! obstacle `B(t)` (at its translation `o(t)` at the time of the remesh) than the depth the
 //! contact lets a node be (`PENETRATION · h`, engine/contact.rs): `depth_B(x − o(t)) > 1e-3 h`.
 //! Between remeshes a cell can still reach into an obstacle by the relative motion of a step.
+//! 3D meshes only: `pfem_2d` keeps the current boundary edge by edge and inserts no particle on a
+//! cell's edge, and the 2D slot nozzle's layer carries `Q/v` within 1 % without the removal
+//! (tests/tests/inlet.rs), where removing its cells at the lip at every remesh took 3–4 % of the
+//! layer's area.
 //! The removed volume is the report's `measure_after − measure_before` like the remesher's own
 //! changes; facets of the named facet sets that are no longer a face of a cell are dropped with
 //! the cells; the nodes stay (a node of no cell is skipped by the solver).
@@ -72,9 +76,13 @@ fn keep_cells(mut remeshed: Remeshed, kept: &[bool]) -> Remeshed {
 }
 
 impl Simulation {
-    /// `remeshed` without its cells in the obstacles (module doc); how many were removed.
+    /// `remeshed` without its cells in the obstacles (module doc; a 3D mesh); how many were
+    /// removed.
     pub(crate) fn remove_cells_in_obstacles(&self, remeshed: Remeshed) -> Result<(Remeshed, usize), String> {
         let obstacles = &self.model.process.obstacles;
+        if self.dim() != 3 || obstacles.is_empty() {
+            return Ok((remeshed, 0));
+        }
         let offsets = self.offsets_at(self.time)?;
         let shapes: Vec<(&Shape, Vector3<f64>)> = obstacles.iter().map(|o| &o.shape).zip(offsets).collect();
         let kept = cells_outside(&remeshed.mesh, &shapes, self.penetration_tolerance());
