@@ -43,6 +43,10 @@ use nalgebra::Vector3;
 use std::collections::{HashMap, HashSet};
 use strata::mesh::Mesh;
 
+/// A cluster of the re-split: the new tetrahedra (their ids) and the old cells over the same
+/// particles.
+type Cluster = (Vec<usize>, Vec<[usize; 4]>);
+
 /// Largest motion of a vertex relative to its cell's centroid since the last remesh, over the
 /// cell's circumradius, for the cell to be at rest: `max_i |Δx_i − Δx̄| ≤ REST R`. Measured on the
 /// 3D column: its cells deform by at most 2.5e-4 R in the step after the first remesh, while it
@@ -160,7 +164,7 @@ pub fn reuse_old_cells(m: &mut TetMesh, old: &[[usize; 4]], alive: &[bool], floo
             }
         }
     }
-    let mut clusters: HashMap<usize, (Vec<usize>, Vec<[usize; 4]>)> = HashMap::new();
+    let mut clusters: HashMap<usize, Cluster> = HashMap::new();
     let mut first = vec![usize::MAX; n];
     for i in 0..n {
         let r = find(&mut parent, i);
@@ -171,7 +175,7 @@ pub fn reuse_old_cells(m: &mut TetMesh, old: &[[usize; 4]], alive: &[bool], floo
     // In the order of their first item (the union-find's roots depend on the order the hash map
     // visits the faces, which differs between runs; the clusters change `m` in turn, so their
     // order must not).
-    let mut clusters: Vec<(usize, (Vec<usize>, Vec<[usize; 4]>))> = clusters.into_iter().collect();
+    let mut clusters: Vec<(usize, Cluster)> = clusters.into_iter().collect();
     clusters.sort_unstable_by_key(|(r, _)| first[*r]);
     let mut reused = 0;
     for (_, (ids, olds)) in &clusters {
