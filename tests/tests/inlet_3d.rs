@@ -13,7 +13,8 @@
 //!    the nozzle has the cross-section `Q/v = k_Q h d/2` within the share of material the run
 //!    changed by remeshing and entry compression; the inlet and mass balances hold to round-off;
 //!    no cell reaches into the moving wall further than a step's relative motion (the full run is
-//!    ignored, 60 s; a 0.8 s run checks the wall in the default tier).
+//!    ignored, 60 s; a 0.8 s run checks the wall in the default tier, and that the half model
+//!    is half the full one, `deposition_full.toml`).
 //! 4. **Bad input** for the round nozzle: a disk off the inlet level, outside the bore, on the
 //!    wrong side of the symmetry plane or short of the hexagon's share of the disk,
 //!    `[nozzle.layer_bodies]` on a 3D mesh, an unknown `nozzle.symmetry`.
@@ -189,6 +190,8 @@ fn free_extrusion_creates_the_extruded_volume_and_moves_at_the_inlet_velocity() 
 }
 
 const DEPOSITION_SCENE: &str = "data/inlet_3d/deposition.toml";
+/// The same deposition, full model.
+const FULL_DEPOSITION_SCENE: &str = "data/inlet_3d/deposition_full.toml";
 
 /// Half model of the deposition: rate `Q = k_Q v h d/2` (m³/s), nozzle speed `v` (m/s), standoff
 /// `h` (the outlet's height, m), and the half disk's area `A = 3 R²/2` (half the 2-ring 12-gon,
@@ -382,24 +385,62 @@ impl Observer for WallDepth {
 }
 
 /// The default-tier part of item 3: the deposition until the nozzle has moved 1 cm (`t` = 0.8 s,
-/// where the material has reached the bed and flows out round the lip): no cell reaches into the
-/// wall deeper than [`WallDepth`]'s bound after any step, and the inlet balance holds. Before the
-/// cells across the lip were removed, the depth grew with the nozzle's travel: 1.75e-3 m at
-/// 0.7 s, 3.4e-3 m at 0.8 s (bound about 1e-3 m). Measured: `cargo test -p strata-tests --test
-/// inlet_3d the_nozzle_wall -- --nocapture`.
+/// where the material has reached the bed and flows out round the lip), in the half model and
+/// the full one (`deposition_full.toml`: the whole cylinder, no symmetry plane, `Q = k_Q v h d`).
+///
+/// - No cell reaches into the wall deeper than [`WallDepth`]'s bound after any step (half model).
+///   Before the cells across the lip were removed, the depth grew with the nozzle's travel:
+///   1.75e-3 m at 0.7 s, 3.4e-3 m at 0.8 s (bound about 1.1e-3 m).
+/// - The half model is half the full one: it creates half the volume to round-off (the same
+///   rows, each of half the area), and the stress-free volume of what it created (the entry
+///   compression `∫ p/K`) is half the full model's within the difference of the two runs'
+///   remeshing terms of the stress-free volume (the remeshes of the two meshes are not mirror
+///   images of each other, and they change the flow the inlet pushes against). A half model that
+///   extruded through the whole disk's area, or at the whole rate, would be off by `created`.
+///
+/// Measured (`cargo test -p strata-tests --test inlet_3d the_nozzle_wall -- --nocapture`, 15 s):
+/// deepest point in the wall 1.09e-4 m (bound 1.11e-3 m), 329 cells removed in the obstacles
+/// (470 in the full model); half − full/2: created_mass −4.9e-9 m³ against the bound 1.59e-7 m³;
+/// the volumes 2.191e-5 and 2.208e-5 m³ (the remeshing terms −1.82e-6 and −1.66e-6); the bed's
+/// vertical force 0.934 and 0.932 N, the wall's drag along x 0.277 and 0.280 N (not asserted).
 #[test]
-fn the_nozzle_wall_stays_out_of_the_cells_while_it_moves() {
-    let (mut sim, control) = simulation(DEPOSITION_SCENE, &["time.end=0.8"]).expect("scene builds");
-    let mut wall = WallDepth::default();
-    run(&mut sim, control, &mut wall).unwrap_or_else(|e| panic!("{e}"));
-    assert!((sim.time - 0.8).abs() < 1e-9, "the run reaches its end");
-    println!(
-        "{} cells removed in the obstacles; deepest point in the wall {:.2e} m (bound then {:.2e})",
-        sim.counters.cells_in_obstacles, wall.deepest, wall.bound
+fn the_nozzle_wall_stays_out_of_the_cells_and_the_half_model_is_half_the_full_one() {
+    let short = |scene: &str, wall: &mut WallDepth| {
+        let (mut sim, control) = simulation(scene, &["time.end=0.8"]).expect("scene builds");
+        run(&mut sim, control, wall).unwrap_or_else(|e| panic!("{e}"));
+        assert!((sim.time - 0.8).abs() < 1e-9, "the run reaches its end");
+        let b = &sim.measure_balance;
+        let volume = sim.model.mesh.total_measure(&sim.model.mesh.nodes);
+        println!(
+            "{scene}: {} cells removed in the obstacles; deepest point in the wall {:.2e} m (bound then {:.2e}); \
+             volume {volume:.4e}, created {:.4e} (mass {:.6e}), remeshing {:+.3e} (mass {:+.3e}), bed force {:?}, \
+             wall force {:?}",
+            sim.counters.cells_in_obstacles,
+            wall.deepest,
+            wall.bound,
+            b.created,
+            b.created_mass,
+            b.remeshing,
+            b.remeshing_mass,
+            sim.obstacle_forces()[0].as_slice(),
+            sim.obstacle_forces()[1].as_slice()
+        );
+        assert!(sim.counters.cells_in_obstacles > 0, "no cell across the lip: the case tests nothing");
+        sim
+    };
+    let half = short(DEPOSITION_SCENE, &mut WallDepth::default());
+    let (h, f) = (&half.measure_balance, &short(FULL_DEPOSITION_SCENE, &mut WallDepth::default()).measure_balance);
+    assert!((h.extruded / (HALF_RATE * half.time) - 1.0).abs() < ROUNDING, "extruded {:e}", h.extruded);
+    assert!(
+        (h.created / (f.created / 2.0) - 1.0).abs() < ROUNDING,
+        "created {:e} vs full/2 {:e}",
+        h.created,
+        f.created / 2.0
     );
-    assert!(sim.counters.cells_in_obstacles > 0, "no cell across the lip: the case tests nothing");
-    let b = &sim.measure_balance;
-    assert!((b.extruded / (HALF_RATE * sim.time) - 1.0).abs() < ROUNDING, "extruded {:e}", b.extruded);
+    let entry = h.created_mass - f.created_mass / 2.0;
+    let bound = (h.remeshing_mass - f.remeshing_mass / 2.0).abs();
+    println!("half − full/2: created_mass {entry:+.2e} m³, bound {bound:.2e}");
+    assert!(entry.abs() <= bound, "created_mass: half − full/2 = {entry:e}, remeshing terms differ by {bound:e}");
 }
 
 /// Bad input for the 3D nozzle (module item 4), on the deposition scene with one override each:
