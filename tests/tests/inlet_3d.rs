@@ -13,7 +13,7 @@
 //!    the nozzle has the cross-section `Q/v = k_Q h d/2` within the share of material the run
 //!    changed by remeshing and entry compression; the inlet and mass balances hold to round-off;
 //!    no cell reaches into the moving wall further than a step's relative motion (the full run is
-//!    ignored, 60 s; a 0.8 s run checks the wall in the default tier, and that the half model
+//!    ignored, 50 s; a 0.8 s run checks the wall in the default tier, and that the half model
 //!    is half the full one, `deposition_full.toml`).
 //! 4. **Bad input** for the round nozzle: a disk off the inlet level, outside the bore, on the
 //!    wrong side of the symmetry plane or short of the hexagon's share of the disk,
@@ -282,15 +282,17 @@ fn slab_volume_measures_a_cube() {
 ///   concentrated in the window could exceed it, which the test would report.
 ///
 /// Measured (`cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture`,
-/// 60 s in the test profile): remeshing −1.93e-6 m³ (−3.2 % of `extruded`), created_mass
-/// / created − 1 = +1.6 %, tolerance 4.8 %; cross-section +2.44 % on [0.04, 0.06], −1.35 % on
-/// [0.06, 0.08], +0.55 % on [0.04, 0.08] (and +2.05 % on [0.02, 0.04], in the start's reach).
-/// Before the cells across the lip were removed, the remesher kept them and split their edges
-/// into the wall: the strand rose to `z` = 3.8 cm behind the nozzle (above the outlet face at
-/// 2 cm), the remeshing term was +1.2e-5 m³ (+20 %), the window's cross-section +40 %, and the
-/// run failed at `t` = 2.26 s on a cell inverted inside the wall.
+/// 49 s in the test profile, 58 s beside another build): remeshing −1.93e-6 m³ (−3.2 % of
+/// `extruded`), created_mass / created − 1 = +1.6 %, tolerance 4.8 %; cross-section +2.44 % on
+/// [0.04, 0.06], −1.35 % on [0.06, 0.08], +0.55 % on [0.04, 0.08] (and +2.05 % on [0.02, 0.04],
+/// in the start's reach); the strand's top behind the nozzle at most 2 mm above the outlet face.
+/// Without the removal of the cells across the lip the run failed at `t` = 2.26 s on a cell
+/// inverted inside the wall; removing only the cells whose centroid was in the wall, the
+/// remesher split the edges of the others into the wall: the strand rose to `z` = 3.8 cm behind
+/// the nozzle (the outlet face is at 2 cm), the remeshing term was +1.2e-5 m³ (+20 %) and the
+/// cross-section on [0.03, 0.08] +40 %.
 #[test]
-#[ignore = "about 60 s: cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture"]
+#[ignore = "about 50 s: cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture"]
 fn deposited_strand_has_the_cross_section_q_over_v() {
     let start = std::time::Instant::now();
     let (mut sim, control) = simulation(DEPOSITION_SCENE, &[]).expect("scene builds");

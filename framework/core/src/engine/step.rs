@@ -6,7 +6,7 @@
 //! | 1. activate the cells due by `t_n + h` | `activation.rs` | cells activated |
 //! | 2. start the layers due (cut, new body) | `layers.rs` | [`LayerStart`]s |
 //! | 3. extrude the rows due | `inlet.rs` | rows |
-//! | 4. remesh the bodies due | `remesh.rs` → `transfer.rs` | [`RemeshReport`] |
+//! | 4. remesh the bodies due | `remesh.rs` → `remesh_obstacles.rs`, `transfer.rs` | [`RemeshReport`] |
 //! | 5. detect contact for `h` | `contact.rs` | the contact set |
 //! | 6. prepare the system (tying and contact rows, geometry, pattern) | `prepare.rs` | the linear system |
 //! | 7. attempt `h`: process increments → predict → Newton | `attempt.rs`, `process.rs`, `newton.rs` | [`Converged`] |
