@@ -7,9 +7,10 @@
 //! `B(t_{n+1})` grown by the touch tolerance, or when it was in contact at the last step and the
 //! obstacle still pushes it (the normal reaction `λ = R·n ≥ 0`, `n` the outward normal of the
 //! face). The face is the one of least penetration depth at the predicted position (kept from the
-//! last step for a node already in contact; at the current position for a node predicted to leave
-//! the obstacle: a node at the lip of a nozzle's bore keeps to the mantle it slides on instead of
-//! the end face it leaves through); the contact holds the node on the face's tangent plane at its predicted
+//! last step for a node already in contact; for a node predicted to leave the obstacle away from
+//! that face, another face it touches now that it leaves less, [`contact_face`]: a node at the lip
+//! of a nozzle's bore keeps to the mantle it slides on instead of the end face it leaves through);
+//! the contact holds the node on the face's tangent plane at its predicted
 //! position, `n·(x_{n+1} − p − o(t)) = 0` (`p` the projection in the obstacle's frame, `o(t)` its
 //! translation): exact on plane faces; on a curved face of radius `R` a node sliding by `s` in a
 //! step ends `s²/(2R)` off the surface, and the plane is taken again at the next step.
@@ -106,6 +107,29 @@ fn offset_before(o: &RigidObstacle, t: f64) -> Result<Vector3<f64>, String> {
     o.offset_before(t).map_err(|e| format!("motion of obstacle `{}`: {e}", o.name))
 }
 
+/// The face a node that is in `shape` now (`now`, or predicted at `ahead`) is held on: the face of
+/// least depth at `ahead`, unless the node is predicted to leave the shape moving away from that
+/// face (`n·(ahead − now) > 0`) while it touches another face now (depth ≤ `touch`) that it moves
+/// away from less: then that one. A node at the lip of a nozzle's bore, moving down and out
+/// through the open end, touches the mantle and the end face; the end face is the one of least
+/// depth below the outlet, but it only slides along the mantle (holding it on the end face's plane
+/// would hold it back for a step).
+fn contact_face(shape: &Shape, now: &Vector3<f64>, ahead: &Vector3<f64>, dim: usize, touch: f64) -> usize {
+    let nearest = shape.nearest_face(ahead, dim).face;
+    if shape.contains(ahead, dim, touch) {
+        return nearest;
+    }
+    let separation = |face: usize| shape.plane(face, now).normal.dot(&(ahead - now));
+    shape
+        .faces(dim)
+        .into_iter()
+        .filter(|&f| f != nearest && shape.depth(f, now) <= touch)
+        .map(|f| (f, separation(f)))
+        .filter(|&(_, rate)| rate < separation(nearest))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(nearest, |(f, _)| f)
+}
+
 /// A contact of `node` with face `face` of obstacle `obstacle`, on the face's plane at `x`
 /// (obstacle frame).
 pub(crate) fn contact_on(shape: &Shape, node: usize, obstacle: usize, face: usize, x: &Vector3<f64>) -> Contact {
@@ -114,6 +138,11 @@ pub(crate) fn contact_on(shape: &Shape, node: usize, obstacle: usize, face: usiz
 }
 
 impl Simulation {
+    /// The obstacles' translations at the start `t` of a step.
+    pub(super) fn offsets_at(&self, t: f64) -> Result<Vec<Vector3<f64>>, String> {
+        self.model.process.obstacles.iter().map(|o| offset_at(o, t)).collect()
+    }
+
     /// The obstacles' translations at the end `t` of an attempt.
     fn offsets_before(&self, t: f64) -> Result<Vec<Vector3<f64>>, String> {
         self.model.process.obstacles.iter().map(|o| offset_before(o, t)).collect()
@@ -169,14 +198,8 @@ impl Simulation {
                 }
                 let shape = &obstacle.shape;
                 let (ahead, now) = (predicted(node) - offsets[o], x - offsets[o]);
-                // A node that is in the obstacle now but will have left it (a node at the lip of a
-                // nozzle's bore moving out through the open end: it touches the mantle and the
-                // end face, and is outside beyond the end face) is held on the face it touches
-                // now, where the face of least depth at the predicted position would be the one
-                // it leaves through (holding it back).
-                let leaving = !shape.contains(&ahead, dim, reach);
-                if !leaving || shape.contains(&now, dim, reach) {
-                    let face = shape.nearest_face(if leaving { &now } else { &ahead }, dim).face;
+                if shape.contains(&ahead, dim, reach) || shape.contains(&now, dim, reach) {
+                    let face = contact_face(shape, &now, &ahead, dim, reach);
                     contacts.push(contact_on(shape, node, o, face, &ahead));
                 }
             }
@@ -195,7 +218,7 @@ impl Simulation {
         let dim = self.dim();
         let per = dim + 1;
         let offsets = self.offsets_before(t)?;
-        let tolerance = PENETRATION * self.mean_cell_size();
+        let tolerance = self.penetration_tolerance();
         let n_nodes = self.model.mesh.n_nodes();
         let mut touching = vec![Vec::new(); n_nodes];
         for c in &self.contact.nodes {
@@ -453,9 +476,51 @@ impl Simulation {
     }
 
     /// `sqrt(mean cell measure)` (2D) or its cube root (3D): the mean cell size.
+    /// The depth in an obstacle a node may have after a converged step, `PENETRATION · h`.
+    pub(super) fn penetration_tolerance(&self) -> f64 {
+        PENETRATION * self.mean_cell_size()
+    }
+
     fn mean_cell_size(&self) -> f64 {
         let mesh = &self.model.mesh;
         let n = mesh.n_cells().max(1) as f64;
         (mesh.total_measure(&mesh.nodes).abs() / n).powf(1.0 / mesh.dim as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A nozzle wall: the tube `1 ≤ r ≤ 1.5` on `0 ≤ z ≤ 2` (the bore of radius 1, the outlet face
+    /// `z = 0`, faces 0 outer mantle, 1 bore, 2 outlet face, 3 top).
+    fn tube() -> Shape {
+        Shape::Cylinder {
+            base: Vector3::zeros(),
+            axis: Vector3::z(),
+            length: 2.0,
+            inner_radius: 1.0,
+            outer_radius: 1.5,
+        }
+    }
+
+    /// A node on the lip (`r = 1`, `z = 0`: on the bore and the outlet face, as the rim nodes of a
+    /// `cylinder` mesh of the material in the nozzle) moving down and out of the nozzle leaves
+    /// the tube through the outlet face, the face of least depth at its predicted position; it
+    /// slides along the bore, so it is held on the bore (face 1). A node moving down inside the
+    /// wall away from the bore leaves through the outlet face and is held on it (face 2); a node
+    /// predicted inside the wall is held on the face of least depth there.
+    #[test]
+    fn a_node_on_the_lip_leaving_the_nozzle_is_held_on_the_bore() {
+        let shape = tube();
+        let down = Vector3::new(0.0, 0.0, -0.01);
+        let lip = Vector3::new(1.0, 0.0, 0.0);
+        assert_eq!(shape.nearest_face(&(lip + down), 3).face, 2, "the outlet face is the shallowest below the lip");
+        assert_eq!(contact_face(&shape, &lip, &(lip + down), 3, 1e-12), 1);
+        let in_wall = Vector3::new(1.25, 0.0, 0.005);
+        assert_eq!(contact_face(&shape, &in_wall, &(in_wall + down), 3, 1e-12), 2);
+        let entering = Vector3::new(0.995, 0.0, 1.0);
+        let ahead = Vector3::new(1.01, 0.0, 1.0);
+        assert_eq!(contact_face(&shape, &entering, &ahead, 3, 1e-12), 1);
     }
 }
