@@ -82,7 +82,7 @@ fn gcode_scene_keys_are_checked() {
         (vec![gcode, "nozzle.gcode_units=\"ft\""], "`nozzle.gcode_units` = \"ft\": allowed are mm, cm, m, in"),
         (
             vec![gcode, "nozzle.origin=[0.0, 0.03]"],
-            "`nozzle.origin` = [0.0, 0.03], but the path of path.gcode starts at [0, 0.02]",
+            "`nozzle.origin` = [0.0, 0.03], but the path of path.gcode starts at [0.0, 0.02]",
         ),
         (vec!["nozzle.gcode_units=\"mm\""], "`nozzle.gcode_units` is for a G-code toolpath"),
         (vec!["nozzle.rate=\"path.gcode\""], "a G-code file gives the rate only together with its path"),
