@@ -325,7 +325,8 @@ fn slumps_arrest_on_the_pashias_curve() {
 /// as `strata run` builds it, with its default `faer_ldlt` solver) arrests within the band of the
 /// relation widened by [`RESOLUTION`], as the test's model does. Measured: arrest at 0.240 s,
 /// `s' = 0.4048` at 0.4 s (the test's model the same to four digits), the remeshes' volume change
-/// at most 1.06e-3, no particle in the plate; 43 s in the test profile at a load of 5.
+/// at most 1.06e-3, no particle in the plate; 12 s in the test profile (43 s before the remesh's
+/// speed-ups of docs/performance.md).
 #[test]
 #[ignore = "about a minute or two: cargo test -p strata-tests --test slump_3d example -- --ignored --nocapture"]
 fn example_scene_slumps_on_the_pashias_curve() {
