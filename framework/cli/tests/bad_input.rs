@@ -144,6 +144,20 @@ const CASES: &[Case] = &[
         "`nozzle.inlet_set`",
         "is not on the inlet line",
     ),
+    // The 3D round nozzle's inlet disk is wider than its bore.
+    scene(
+        "scene_round_nozzle_disk_outside_bore.toml",
+        "scene_round_nozzle_disk_outside_bore.toml",
+        "`nozzle.inlet_set`",
+        "within the bore r ≤ d/2 = 0.02",
+    ),
+    // The half model of the round nozzle is cut by the plane y = origin[1] only.
+    scene(
+        "scene_round_nozzle_symmetry_word.toml",
+        "scene_round_nozzle_symmetry_word.toml",
+        "`nozzle.symmetry`",
+        "allowed is \"y\"",
+    ),
     // The rate script defines a path but no rate.
     scene("scene_rate_script_without_rate.toml", "rate_without_rate.rhai", "`nozzle.rate`", "defines no inlet rate"),
     // `nozzle.speed` with a scripted path (ambiguous: the rate follows the path's own speed).
