@@ -266,16 +266,24 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 /// style `overrides` and `output.every = 0`, built as `strata run` builds it (built-in registry,
 /// rhai process scripts), and its time control.
 pub fn scene_simulation(path: &str, overrides: &[&str]) -> (Simulation, RunControl) {
+    let mut overrides = overrides.to_vec();
+    overrides.push("output.every=0");
+    try_scene_simulation(path, &overrides).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`scene_simulation`] without the `output.every` override, or the message of the error that
+/// loading or building the scene gave (prefixed by the scene's path), for the tests of bad input.
+pub fn try_scene_simulation(path: &str, overrides: &[&str]) -> Result<(Simulation, RunControl), String> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    overrides.push("output.every=0".into());
-    let scene = strata::scene::load_scene(&path, &overrides).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let scene = strata::scene::load_scene(&path, &overrides).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut registry = strata_builtin::builtin_registry();
     registry.set_process_scripts(Arc::new(strata_script::RhaiProcessScripts));
     let file = path.file_name().and_then(|f| f.to_str()).unwrap_or("scene.toml");
     let built = strata::scene::build(&scene, file, &strata::scene::scene_dir(&path), &registry)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    (Simulation::new(built.model, built.plugins, built.settings).expect("valid model"), built.control)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let sim = Simulation::new(built.model, built.plugins, built.settings).map_err(|e| format!("invalid model: {e}"))?;
+    Ok((sim, built.control))
 }
 
 /// `(max |ln J − p̄/K|, max |ln J|)` over the cells of `sim` (one stress point per cell, `p̄` the

@@ -16,9 +16,7 @@
 //! `s` below the inlet level, so `∫ Q dt = d (rows · s + gap)` with `gap` the row's distance below
 //! the level), and the mesh's area, which also holds the material's elastic volume change.
 
-use std::path::Path;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
-use strata::scene::{build, load_scene};
 
 const EXAMPLE: &str = "../examples/02_single_layer_2d/scene.toml";
 const SPEED_SCENE: &str = "data/inlet_speed/scene.toml";
@@ -41,21 +39,9 @@ const AREA_PER_LENGTH_TOLERANCE: f64 = 0.01;
 /// Round-off of a sum of a few hundred increments of one sign (relative).
 const ROUNDING: f64 = 1e-9;
 
-fn registry() -> strata::plugin::Registry {
-    let mut registry = strata_builtin::builtin_registry();
-    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
-    registry
-}
-
-/// The scene at `scene` (relative to this crate) with `overrides`, built.
+/// The scene at `scene` (relative to this crate) with `overrides`, built, or its error.
 fn simulation(scene: &str, overrides: &[&str]) -> Result<(Simulation, RunControl), String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let parsed = load_scene(&path, &overrides).map_err(|e| e.to_string())?;
-    let dir = path.parent().expect("scene directory");
-    let b = build(&parsed, scene, dir, &registry()).map_err(|e| e.to_string())?;
-    let sim = Simulation::new(b.model, b.plugins, b.settings).map_err(|e| e.to_string())?;
-    Ok((sim, b.control))
+    strata_tests::try_scene_simulation(scene, overrides)
 }
 
 /// Distance of the inlet row below the inlet level, m.

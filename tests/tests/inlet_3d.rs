@@ -20,11 +20,9 @@
 //!    `[nozzle.layer_bodies]` on a 3D mesh, an unknown `nozzle.symmetry`.
 
 use std::collections::HashMap;
-use std::path::Path;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
 use strata::fem::simplex::signed_measure;
 use strata::mesh::{Mesh, boundary_facets, facet_measure};
-use strata::scene::{build, load_scene};
 
 const FREE_SCENE: &str = "data/inlet_3d/free.toml";
 /// Nozzle radius `d/2`, inlet height, layer spacing `s` and rate `Q` of the free scene (m, m, m,
@@ -39,21 +37,9 @@ const DISK_AREA: f64 = 3.0 * RADIUS * RADIUS;
 /// Round-off of sums of a few hundred terms of one sign (relative).
 const ROUNDING: f64 = 1e-9;
 
-fn registry() -> strata::plugin::Registry {
-    let mut registry = strata_builtin::builtin_registry();
-    registry.set_process_scripts(std::sync::Arc::new(strata_script::RhaiProcessScripts));
-    registry
-}
-
-/// The scene at `scene` (relative to this crate) with `overrides`, built.
+/// The scene at `scene` (relative to this crate) with `overrides`, built, or its error.
 fn simulation(scene: &str, overrides: &[&str]) -> Result<(Simulation, RunControl), String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let parsed = load_scene(&path, &overrides).map_err(|e| e.to_string())?;
-    let dir = path.parent().expect("scene directory");
-    let b = build(&parsed, scene, dir, &registry()).map_err(|e| e.to_string())?;
-    let sim = Simulation::new(b.model, b.plugins, b.settings).map_err(|e| e.to_string())?;
-    Ok((sim, b.control))
+    strata_tests::try_scene_simulation(scene, overrides)
 }
 
 /// The mesh right after every step that created a layer, with the number of cells before it.
