@@ -140,7 +140,7 @@ pub fn plan(built: &BuiltScene) -> String {
         "predict: {} (+ Dirichlet increments of {} conditions{})",
         name("integrator"),
         built.model.dirichlet.len(),
-        if fx.contact || fx.inlet { ", the contact set and the inlet row" } else { "" }
+        if fx.contact || fx.inlet { ", the contact set and the inlet's nodes" } else { "" }
     ));
     line(format!(
         "Newton (rtol {:e}, cap {}): stress update → assemble (mixed u–p, {} gradients, {}{}{}) → solve: {}",

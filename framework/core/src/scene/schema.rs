@@ -256,7 +256,7 @@ pub struct NozzleSpec {
     pub symmetry: Option<String>,
     /// Standoff `h`: height of the outlet above the print bed, m (the `h` of `Q = k_Q v h`).
     pub standoff: f64,
-    /// Height of the inlet row above the outlet, m.
+    /// Height of the inlet (the 2D row, the 3D disk) above the outlet, m.
     pub inlet_height: f64,
     /// Height of a new row of cells at the inlet, m (the remesher's spacing is a good choice).
     pub spacing: f64,
@@ -271,7 +271,7 @@ pub struct NozzleSpec {
     pub flow_factor: Option<f64>,
     /// Time over which the rate ramps up from 0, s (default 0).
     pub ramp_time: Option<f64>,
-    /// A `.rhai` script defining `fn rate(t)` (m²/s per unit depth), or the G-code file of `path`
+    /// A `.rhai` script defining `fn rate(t)` (m²/s per unit depth in 2D, m³/s in 3D), or the G-code file of `path`
     /// (the rate from its E axis), instead of `k_Q v h`.
     pub rate: Option<String>,
     /// Length unit of a G-code `path` before any G20/G21: `mm` (default), `cm`, `m` or `in`; F is
@@ -280,7 +280,7 @@ pub struct NozzleSpec {
     /// Area deposited per unit of E of a G-code `path` in the section (m² per unit of E, per unit
     /// depth): `Q = volume_per_e · ΔE / duration` when `rate` names the G-code file.
     pub volume_per_e: Option<f64>,
-    /// Node set of the initial mesh holding the inlet row (default `top`).
+    /// Node set of the initial mesh holding the inlet row (2D) or disk (3D) (default `top`).
     #[serde(default = "default_inlet_set")]
     pub inlet_set: String,
     /// Every layer of the path its own PFEM body, tied to the layer below.
