@@ -265,11 +265,14 @@ fn slab_volume_measures_a_cube() {
 ///   created − 1|` (the inlet's material enters compressed by its entry pressure and expands in
 ///   the strand). The polygonal disk adds nothing (`v_in = Q/A` with `A` the polygon's area).
 ///   This bounds the strand's deviation if the changes spread evenly over the material; a change
-///   concentrated in the window could exceed it, which the test would report.
+///   concentrated in the window could exceed it, which the test would report. Since this
+///   tolerance grows with the run's own losses, the remeshing share is itself held below
+///   [`REMESHING_SHARE_BOUND`]: a remesher that lost or made material wholesale would otherwise
+///   widen the check until it passed.
 ///
 /// Measured (`cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture`,
-/// 49 s in the test profile, 58 s beside another build): remeshing −1.93e-6 m³ (−3.2 % of
-/// `extruded`), created_mass / created − 1 = +1.6 %, tolerance 4.8 %; cross-section +2.44 % on
+/// 49 s in the test profile before the remesh speed-ups of docs/performance.md, 10.5 s after
+/// them): remeshing −1.93e-6 m³ (−3.2 % of `extruded`, bound 5 %), created_mass / created − 1 = +1.6 %, tolerance 4.8 %; cross-section +2.44 % on
 /// [0.04, 0.06], −1.35 % on [0.06, 0.08], +0.55 % on [0.04, 0.08] (and +2.05 % on [0.02, 0.04],
 /// in the start's reach); the strand's top behind the nozzle at most 2 mm above the outlet face.
 /// Without the removal of the cells across the lip the run failed at `t` = 2.26 s on a cell
@@ -277,8 +280,15 @@ fn slab_volume_measures_a_cube() {
 /// remesher split the edges of the others into the wall: the strand rose to `z` = 3.8 cm behind
 /// the nozzle (the outlet face is at 2 cm), the remeshing term was +1.2e-5 m³ (+20 %) and the
 /// cross-section on [0.03, 0.08] +40 %.
+/// Largest `|remeshing| / extruded` of the deposition (relative). Not derived: the 3D dam
+/// break's remeshes keep their volume within 2e-2 (tests/dam_break_3d.rs) and this run measures
+/// 3.2e-2, most of it the cells across the nozzle's lip removed at every remesh; 5e-2 is that
+/// measurement with a margin of a half. The failure it is there for is of another size: removing
+/// only the cells whose centroid was in the wall made the remeshing term +20 %.
+const REMESHING_SHARE_BOUND: f64 = 0.05;
+
 #[test]
-#[ignore = "about 50 s: cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture"]
+#[ignore = "about 10–50 s: cargo test -p strata-tests --test inlet_3d deposited -- --ignored --nocapture"]
 fn deposited_strand_has_the_cross_section_q_over_v() {
     let start = std::time::Instant::now();
     let (mut sim, control) = simulation(DEPOSITION_SCENE, &[]).expect("scene builds");
@@ -315,7 +325,12 @@ fn deposited_strand_has_the_cross_section_q_over_v() {
     let books = b.initial + b.created_mass + b.remeshing_mass;
     assert!((mass / books - 1.0).abs() < ROUNDING, "stress-free measure {mass:e} vs the balance's {books:e}");
     assert!(wall.deepest <= wall.bound, "a cell {:e} m deep in the wall (bound {:e})", wall.deepest, wall.bound);
-    let tolerance = b.remeshing.abs() / b.extruded + (b.created_mass / b.created - 1.0).abs();
+    let remeshing_share = b.remeshing.abs() / b.extruded;
+    assert!(
+        remeshing_share <= REMESHING_SHARE_BOUND,
+        "the remeshes changed {remeshing_share:.3} of the extruded volume"
+    );
+    let tolerance = remeshing_share + (b.created_mass / b.created - 1.0).abs();
     let q_over_v = HALF_RATE / SPEED;
     for (lo, hi) in [(0.02, 0.04), (0.04, 0.06), (0.06, 0.08), (0.04, 0.08)] {
         let deviation = cross_section(&sim.model.mesh, lo, hi) / q_over_v - 1.0;

@@ -120,12 +120,13 @@ fn contact_face(shape: &Shape, now: &Vector3<f64>, ahead: &Vector3<f64>, dim: us
         return nearest;
     }
     let separation = |face: usize| shape.plane(face, now).normal.dot(&(ahead - now));
+    let leaving_nearest = separation(nearest);
     shape
         .faces(dim)
         .into_iter()
         .filter(|&f| f != nearest && shape.depth(f, now) <= touch)
         .map(|f| (f, separation(f)))
-        .filter(|&(_, rate)| rate < separation(nearest))
+        .filter(|&(_, rate)| rate < leaving_nearest)
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map_or(nearest, |(f, _)| f)
 }
@@ -475,12 +476,12 @@ impl Simulation {
         used
     }
 
-    /// `sqrt(mean cell measure)` (2D) or its cube root (3D): the mean cell size.
     /// The depth in an obstacle a node may have after a converged step, `PENETRATION · h`.
     pub(super) fn penetration_tolerance(&self) -> f64 {
         PENETRATION * self.mean_cell_size()
     }
 
+    /// `sqrt(mean cell measure)` (2D) or its cube root (3D): the mean cell size.
     fn mean_cell_size(&self) -> f64 {
         let mesh = &self.model.mesh;
         let n = mesh.n_cells().max(1) as f64;

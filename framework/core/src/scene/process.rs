@@ -206,7 +206,7 @@ pub const INLET_SET: &str = "inlet";
 
 /// The process of a scene: the obstacles, and with a `[nozzle]` its walls (in 2D two obstacles
 /// `nozzle_rear`, `nozzle_front`; in 3D the tube `nozzle_wall` and, in the half model, the
-/// symmetry plane `symmetry`, scene/round_nozzle.rs) and its inlet: the nodes of
+/// symmetry plane `symmetry_plane`, scene/round_nozzle.rs) and its inlet: the nodes of
 /// `nozzle.inlet_set` become node set [`INLET_SET`] of `mesh`, and new cells join the block of the
 /// inlet's cells.
 pub(crate) fn build_process(
