@@ -253,6 +253,28 @@ fn append_and_stack_number_the_layers() {
     assert!(e.contains("must join"), "{e}");
 }
 
+/// At a jump between layers (no time gap), a time within `JUMP_TOLERANCE` of the path's duration
+/// on either side of the change is the jump's instant: `position` is the new layer's start and
+/// `position_before` the old layer's end, whether the run's accumulated time reached the change
+/// from below or from above by round-off; a time further away (1e-6 s, far beyond the round-off
+/// of a run's sum of steps, ~1e-15 s per step) is on its own layer.
+#[test]
+fn a_time_at_a_jump_up_to_round_off_is_the_jump() {
+    let first = line(v(0.0, 0.0, 0.02), v(0.2, 0.0, 0.02), 0.05).unwrap();
+    let path = first.stack(&first.translated(v(0.0, 0.0, 0.02)), 0.0).unwrap().with_start_time(0.6).unwrap();
+    let change = path.layer_change_times()[0];
+    let (old_end, new_start) = (v(0.2, 0.0, 0.02), v(0.0, 0.0, 0.04));
+    for round_off in [-4e-15, 0.0, 4e-15] {
+        let t = change + round_off;
+        assert_close(path.position(t), new_start, 1.0, &format!("position at change {round_off:+e} s"));
+        assert_close(path.position_before(t), old_end, 1.0, &format!("position before change {round_off:+e} s"));
+    }
+    let before = path.position(change - 1e-6);
+    assert!((before - old_end).norm() < 1e-6 && before.x < 0.2, "1e-6 s before the jump: {before:?}");
+    let after = path.position_before(change + 1e-6);
+    assert!((after - new_start).norm() < 1e-6 && after.x > 0.0, "1e-6 s after the jump: {after:?}");
+}
+
 /// A helix as a plain function of time, for the default (central-difference) velocity.
 struct Helix;
 

@@ -7,8 +7,9 @@
 //! instance (its own state: e.g. whether its first alpha shape was taken).
 //!
 //! One remesh of the whole mesh is the composition of the bodies' remeshes:
-//! 1. [`body_mesh`]: the body's own mesh (its cells, the nodes they use in global order, the
-//!    named sets restricted to those nodes, without the engine's surface sets);
+//! 1. [`body_mesh`]: the body's own mesh (its cells, the nodes they use and the particles of no
+//!    cell given to it, in global order, the named sets restricted to those nodes, without the
+//!    engine's surface sets);
 //! 2. the body's remesher on it, if due (else the body is kept as it is);
 //! 3. [`merge`]: the bodies' results appended one after the other, their provenance mapped back
 //!    to the global old nodes and cells, the named sets united;
@@ -111,15 +112,17 @@ pub(crate) struct BodyMesh {
     pub cells: Vec<usize>,
 }
 
-/// The body of the cells whose block is flagged in `in_body`; the facet sets named in `skip` (the
-/// surface sets) are left out.
-pub(crate) fn body_mesh(mesh: &Mesh, in_body: &[bool], skip: &[String]) -> BodyMesh {
+/// The body of the cells whose block is flagged in `in_body`, with the particles `particles`
+/// (nodes of no cell that belong to it: the remesher triangulates them again); the facet sets
+/// named in `skip` (the surface sets) are left out.
+pub(crate) fn body_mesh(mesh: &Mesh, in_body: &[bool], particles: &[usize], skip: &[String]) -> BodyMesh {
     let npc = mesh.nodes_per_cell();
     let cells: Vec<usize> = (0..mesh.n_cells()).filter(|&c| in_body[mesh.cell_block[c]]).collect();
     let mut local = vec![usize::MAX; mesh.n_nodes()];
     for &c in &cells {
         mesh.cell(c).iter().for_each(|&n| local[n] = 0);
     }
+    particles.iter().for_each(|&n| local[n] = 0);
     let mut nodes = Vec::new();
     for (n, l) in local.iter_mut().enumerate() {
         if *l == 0 {
@@ -261,7 +264,7 @@ mod tests {
     fn split_and_unchanged_merge_is_the_identity_up_to_numbering() {
         let mesh = two_blocks();
         let bodies = [vec![false, true], vec![true, false]];
-        let parts = bodies.iter().map(|b| unchanged(body_mesh(&mesh, b, &[]))).collect();
+        let parts = bodies.iter().map(|b| unchanged(body_mesh(&mesh, b, &[], &[]))).collect();
         let merged = merge(&mesh, parts);
         assert_eq!(merged.mesh.n_nodes(), mesh.n_nodes());
         assert_eq!(merged.mesh.n_cells(), mesh.n_cells());

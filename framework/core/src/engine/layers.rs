@@ -1,25 +1,30 @@
 //! Several printed layers, each its own PFEM body (seed paper §4: "fresh on fresh", every layer
 //! tied to its substrate by the transmission matrix, numerics §11).
 //!
-//! A 2D slot nozzle prints layer `k` from the instant its path jumps to that layer
-//! ([`crate::process::NozzleMotion::layer_changes`]; the run lands a step on every such instant,
-//! so the jump falls between two steps). At the start of the first step of layer `k`:
-//! 1. **cut**: the material of layer `k − 1` inside the slot it leaves (above the outlet line
-//!    `y = y_o`, `|x − x_o| < d/2`, at the position before the jump) is cut off flat along the
-//!    outlet line, as the real nozzle tears the strand off: cells with every node above the line
-//!    are removed, the other nodes above it are moved down onto it; the measure and stress-free
-//!    measure the layer loses are reported (`MeasureBalance::cut`, `cut_mass`), never hidden;
-//! 2. **new body**: the slot at the new position is filled with fresh, stress-free material of
-//!    layer `k`'s block: a `d × inlet_height` rectangle of `n × m` cells (`n` cells across, as the
-//!    inlet row had; rows of the inlet's spacing), deposited now, at rest; its top row becomes the
-//!    inlet row. Its nodes are new particles of body `layer_k`.
+//! A nozzle (the 2D slot or the 3D round nozzle) prints layer `k` from the instant its path jumps
+//! to that layer ([`crate::process::NozzleMotion::layer_changes`]; the run lands a step on every
+//! such instant, so the jump falls between two steps). At the start of the first step of layer
+//! `k`:
+//! 1. **cut**: the material of layer `k − 1` inside the nozzle it leaves (above the outlet line
+//!    or plane `x_up = x_o,up`, inside the slot `|x − x_o| < d/2` or the bore `r ≤ d/2`, at the
+//!    position before the jump) is cut off flat along the outlet, as the real nozzle tears the
+//!    strand off: cells with every node above it are removed, the other nodes above it are moved
+//!    down onto it; the measure and stress-free measure the layer loses are reported
+//!    (`MeasureBalance::cut`, `cut_mass`), never hidden;
+//! 2. **new body**: the nozzle at the new position is filled with fresh, stress-free material of
+//!    layer `k`'s block, from the outlet to the inlet level (engine/inlet/fill.rs: in 2D a
+//!    `d × inlet_height` rectangle of `n × m` cells, `n` across as the inlet row had; in 3D the
+//!    inlet disk's triangles stacked in `m` rows of prisms), `m` rows of about the inlet's
+//!    spacing, deposited now, at rest; its top row or disk becomes the inlet. Its nodes are new
+//!    particles of body `layer_k`.
 //!
 //! Everything else (extrusion, remeshing of every body, tying of layer `k` to `k − 1`, contact
 //! with the bed and the nozzle walls) is the ordinary step.
 
+use super::inlet::nozzle_fill;
 use super::simulation::Simulation;
 use super::transfer::MeshChange;
-use crate::mesh::rectangle_mesh;
+use crate::fem::simplex::signed_measure;
 use crate::model::Inlet;
 use nalgebra::Vector3;
 
@@ -103,35 +108,40 @@ impl Simulation {
         plan.and_then(|p| p.changes.last().copied()).unwrap_or(1.0).abs().max(1.0)
     }
 
-    /// Cuts the slot material of the layer below (block `below`) and fills the slot with layer
-    /// `layer` (block `block`).
+    /// Cuts the nozzle's material of the layer below (block `below`) and fills the nozzle with
+    /// layer `layer` (block `block`).
     fn start_layer(&mut self, inlet: &Inlet, layer: usize, below: usize, block: usize) -> Result<LayerStart, String> {
         let left = inlet.motion.position_before(self.time)?;
         let outlet = inlet.motion.position(self.time)?;
-        let d = inlet.width;
         let old = &self.model.mesh;
-        let row = self.inlet_nodes();
-        let across = row.len().saturating_sub(1).max(1);
-        let rows = ((inlet.inlet_height / inlet.spacing).round() as usize).max(1);
-        // The cut along the outlet line `y = y_o` across the slot: cells of the layer below with
-        // every node on or above it are removed, and the nodes of its other cells that lie above
-        // it are moved down onto it (a flat cut, where removing whole cells would leave a
-        // saw-tooth of the cells straddling the line).
+        let up = old.dim - 1;
+        let in_nozzle = self.inside_nozzle(inlet.width, left);
+        // The cut along the outlet plane `x_up = x_o,up` across the nozzle: cells of the layer
+        // below with every node on or above it are removed, and the nodes of its other cells that
+        // lie above it are moved down onto it (a flat cut, where removing whole cells would leave
+        // a saw-tooth of the cells straddling the plane).
         let tolerance = 1e-9 * inlet.spacing;
-        let in_slot = |x: &Vector3<f64>| (x.x - left.x).abs() < d / 2.0 && x.y > left.y - tolerance;
+        let in_slot = |x: &Vector3<f64>| in_nozzle(x) && x[up] > left[up] - tolerance;
         let above = |c: usize| old.cell_block[c] == below && old.cell(c).iter().all(|&n| in_slot(&old.nodes[n]));
         let layer_cells: Vec<usize> = (0..old.n_cells()).filter(|&c| old.cell_block[c] == below).collect();
         let (measure_before, mass_before) = self.measures_of_cells(&layer_cells);
         let mut of_layer = vec![false; old.n_nodes()];
         layer_cells.iter().for_each(|&c| old.cell(c).iter().for_each(|&n| of_layer[n] = true));
         let lowered: Vec<bool> =
-            (0..old.n_nodes()).map(|n| of_layer[n] && in_slot(&old.nodes[n]) && old.nodes[n].y > left.y).collect();
-        let position = |n: usize| if lowered[n] { Vector3::new(old.nodes[n].x, left.y, 0.0) } else { old.nodes[n] };
-        // A cell the lowering flattens or folds (a sliver across the line) goes with the cut.
-        let min_area = 1e-6 * inlet.spacing * inlet.spacing;
+            (0..old.n_nodes()).map(|n| of_layer[n] && in_slot(&old.nodes[n]) && old.nodes[n][up] > left[up]).collect();
+        let position = |n: usize| {
+            let mut x = old.nodes[n];
+            if lowered[n] {
+                x[up] = left[up];
+            }
+            x
+        };
+        // A cell the lowering flattens or folds (a sliver across the plane) goes with the cut.
+        let min_measure = 1e-6 * inlet.spacing.powi(old.dim as i32);
         let flattened = |c: usize| {
-            let [a, b, p] = [0, 1, 2].map(|i| position(old.cell(c)[i]));
-            ((b - a).x * (p - a).y - (b - a).y * (p - a).x) / 2.0 <= min_area
+            let x: Vec<Vector3<f64>> = old.cell(c).iter().map(|&n| position(n)).collect();
+            let nodes: Vec<usize> = (0..x.len()).collect();
+            signed_measure(old.dim, &nodes, &x) <= min_measure
         };
         let kept: Vec<usize> =
             (0..old.n_cells()).filter(|&c| old.cell_block[c] != below || !(above(c) || flattened(c))).collect();
@@ -141,19 +151,21 @@ impl Simulation {
         let mut index = vec![usize::MAX; old.n_nodes()];
         kept_nodes.iter().enumerate().for_each(|(i, &n)| index[n] = i);
 
-        let slot = rectangle_mesh([outlet.x - d / 2.0, outlet.y], [d, inlet.inlet_height], [across, rows]);
+        let rows = ((inlet.inlet_height / inlet.spacing).round() as usize).max(1);
+        let slot = nozzle_fill(old, &self.inlet_nodes(), left, outlet, inlet.width, inlet.inlet_height, rows)
+            .map_err(|e| format!("layer {}: filling the nozzle (inlet set `{}`): {e}", layer + 1, inlet.set))?;
         let offset = kept_nodes.len();
         let mut mesh = old.clone();
+        let slot_cells = slot.cells.len() / (old.dim + 1);
         mesh.nodes = kept_nodes.iter().map(|&n| position(n)).chain(slot.nodes.iter().copied()).collect();
         mesh.cells = kept.iter().flat_map(|&c| old.cell(c).iter().map(|&n| index[n])).collect();
         mesh.cells.extend(slot.cells.iter().map(|&n| n + offset));
         mesh.cell_block = kept.iter().map(|&c| old.cell_block[c]).collect();
-        mesh.cell_block.extend(std::iter::repeat_n(block, slot.n_cells()));
-        let top = slot.named_nodes("top").ok_or("the slot rectangle has no top row")?;
+        mesh.cell_block.extend(std::iter::repeat_n(block, slot_cells));
         for (name, set) in &mut mesh.node_sets {
             *set = set.iter().filter(|&&n| used[n]).map(|&n| index[n]).collect();
             if *name == inlet.set {
-                *set = top.iter().map(|&n| n + offset).collect();
+                *set = slot.top.iter().map(|&n| n + offset).collect();
             }
         }
         for set in mesh.facet_sets.values_mut() {
@@ -164,13 +176,13 @@ impl Simulation {
                 .flat_map(|f| f.iter().map(|&n| index[n]).collect::<Vec<_>>())
                 .collect();
         }
-        let old_y: Vec<f64> = kept_nodes.iter().map(|&n| old.nodes[n].y).collect();
+        let old_up: Vec<f64> = kept_nodes.iter().map(|&n| old.nodes[n][up]).collect();
         let n_new = mesh.n_nodes();
-        let created = slot.total_measure(&slot.nodes);
+        let created: f64 = slot.cells.chunks_exact(old.dim + 1).map(|c| signed_measure(old.dim, c, &slot.nodes)).sum();
         let change = MeshChange {
             node_source: (0..n_new).map(|n| kept_nodes.get(n).copied()).collect(),
             node_parents: vec![Vec::new(); n_new],
-            cell_source: kept.iter().map(|&c| Some(c)).chain(std::iter::repeat_n(None, slot.n_cells())).collect(),
+            cell_source: kept.iter().map(|&c| Some(c)).chain(std::iter::repeat_n(None, slot_cells)).collect(),
             mesh,
         };
         let renumber: Vec<Option<usize>> = (0..old.n_nodes()).map(|n| used[n].then(|| index[n])).collect();
@@ -179,7 +191,7 @@ impl Simulation {
         // The lowered particles moved with the cut: their displacement `x − X` follows.
         for (i, &n) in kept_nodes.iter().enumerate() {
             if lowered[n] {
-                self.displacement[i].y += left.y - old_y[i];
+                self.displacement[i][up] += left[up] - old_up[i];
             }
         }
         let layer_cells: Vec<usize> =
@@ -197,6 +209,18 @@ impl Simulation {
         self.measure_balance.created_mass += created;
         self.counters.layers_started += 1;
         Ok(LayerStart { layer, cut, cut_mass, created })
+    }
+
+    /// Whether a point lies inside the nozzle of width `d` whose outlet is at `outlet` (at any
+    /// height): in 2D strictly inside the slot, `|x − x_o| < d/2`; in 3D within the bore,
+    /// `√((x − x_o)² + (y − y_o)²) ≤ d/2 + δ`, `δ` the contact's penetration tolerance (a node the
+    /// contact holds on the bore, or lets lie that deep in its wall, is material in the nozzle).
+    fn inside_nozzle(&self, d: f64, outlet: Vector3<f64>) -> impl Fn(&Vector3<f64>) -> bool + use<> {
+        let three_d = self.dim() == 3;
+        let reach = d / 2.0 + self.penetration_tolerance();
+        move |x: &Vector3<f64>| {
+            if three_d { (x.x - outlet.x).hypot(x.y - outlet.y) <= reach } else { (x.x - outlet.x).abs() < d / 2.0 }
+        }
     }
 
     /// Measure and stress-free measure `Σ V/J` of the stress points of `cells`.

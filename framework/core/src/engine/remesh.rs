@@ -47,7 +47,12 @@ impl Simulation {
 
     /// The remesh of the bodies that are due, each from its own particles, composed into one
     /// (engine/bodies.rs); `None` when no body is due. A single unnamed body is the whole mesh,
-    /// given to its remesher as it is.
+    /// given to its remesher as it is, particles of no cell included (a cell removed in an
+    /// obstacle, `remesh_obstacles.rs`, leaves its nodes as particles that the next remesh
+    /// triangulates again). With named bodies, a particle of no cell has no body to go to but the
+    /// inlet's (its node set, which the nozzle prescribes, goes to the printing layer's body); any
+    /// other one is left out of the remesh, and its share of the removed cells stays in the
+    /// remeshes' reported volume change.
     fn remesh_bodies(&mut self) -> Result<Option<crate::plugin::Remeshed>, String> {
         let mesh = &self.model.mesh;
         let quality = |c: usize| crate::fem::simplex::quality(mesh.dim, mesh.cell(c), &mesh.nodes);
@@ -64,11 +69,13 @@ impl Simulation {
         }
         let surfaces: Vec<String> = self.plugins.bodies.iter().filter_map(PfemBody::surface_set).collect();
         let n_blocks = mesh.block_names.len();
+        let (inlet_body, inlet_particles) = self.inlet_particles()?;
         let mut parts = Vec::with_capacity(self.plugins.bodies.len());
         let mut any = false;
         for (k, body) in self.plugins.bodies.iter_mut().enumerate() {
             let in_body: Vec<bool> = (0..n_blocks).map(|b| self.block_body[b] == k).collect();
-            let part = body_mesh(mesh, &in_body, &surfaces);
+            let particles: &[usize] = if inlet_body == Some(k) { &inlet_particles } else { &[] };
+            let part = body_mesh(mesh, &in_body, particles, &surfaces);
             let min_quality = part.cells.iter().map(|&c| quality(c)).fold(f64::INFINITY, f64::min);
             if part.cells.is_empty() || !body.remesher.is_due(step, min_quality) {
                 parts.push(unchanged(part));
@@ -80,6 +87,20 @@ impl Simulation {
             any = true;
         }
         Ok(any.then(|| merge(mesh, parts)))
+    }
+
+    /// The body of the layer the inlet prints and the inlet's nodes that are in no cell (see
+    /// [`Self::remesh_bodies`]); `(None, [])` without an inlet or without such nodes.
+    fn inlet_particles(&self) -> Result<(Option<usize>, Vec<usize>), String> {
+        let Some(inlet) = &self.model.process.inlet else { return Ok((None, Vec::new())) };
+        let mesh = &self.model.mesh;
+        let mut used = vec![false; mesh.n_nodes()];
+        mesh.cells.iter().for_each(|&n| used[n] = true);
+        let free: Vec<usize> = self.inlet_nodes().into_iter().filter(|&n| !used[n]).collect();
+        if free.is_empty() {
+            return Ok((None, free));
+        }
+        Ok((Some(self.block_body[self.printing_block(inlet)?]), free))
     }
 
     /// Drops the mesh's named node and facet sets that no Dirichlet condition, load or the inlet

@@ -188,9 +188,6 @@ impl Simulation {
         }
         if let Some(inlet) = &model.process.inlet {
             inlet.validate()?;
-            if dim == 3 && inlet.layers.is_some() {
-                return Err("the extrusion inlet's layer bodies are 2D only; this mesh is 3D".into());
-            }
             if !model.mesh.node_sets.contains_key(&inlet.set) {
                 return Err(format!(
                     "the inlet row: no node set `{}`; the mesh has: {}",

@@ -199,7 +199,10 @@ impl NozzlePath {
 
     /// Nozzle position at time `t`: the active segment's position at local time `t − t_start`
     /// (the resting point during a dwell, the start point before the start, the end point after
-    /// the end).
+    /// the end). Within [`JUMP_TOLERANCE`] of the path's duration before the nozzle jumps to a
+    /// new layer, the new layer's start: a run that lands a step on the jump reaches it up to the
+    /// round-off of its accumulated step sizes, from below as well as from above
+    /// ([`position_before`](Self::position_before) is the other side).
     pub fn position(&self, t: f64) -> Vector3<f64> {
         let tau = t - self.start_time;
         if tau <= 0.0 {
@@ -208,8 +211,20 @@ impl NozzlePath {
         if tau >= self.duration {
             return self.end_point();
         }
+        if let Some(next) = self.jump_ahead(tau) {
+            return next.start;
+        }
         let p = self.piece_at(tau);
         p.segment.position_at(tau - p.t0).unwrap_or(p.start)
+    }
+
+    /// The first segment of a new layer when it starts less than [`JUMP_TOLERANCE`] of the
+    /// path's duration after the path-relative time `tau` (see [`position`](Self::position)).
+    fn jump_ahead(&self, tau: f64) -> Option<&Piece> {
+        let slack = JUMP_TOLERANCE * self.duration.max(1.0);
+        let i = self.pieces.partition_point(|p| p.t0 <= tau);
+        let next = self.pieces.get(i)?;
+        (i > 0 && next.layer != self.pieces[i - 1].layer && next.t0 - tau <= slack).then_some(next)
     }
 
     /// The limit of the position from before `t`: the same as [`position`](Self::position) except

@@ -64,12 +64,6 @@ impl RoundNozzle {
                 ));
             }
         };
-        if spec.layer_bodies.is_some() {
-            return Err(
-                "`[nozzle.layer_bodies]` (every layer its own body) is for the 2D slot nozzle; this mesh is 3D: leave it out"
-                    .into(),
-            );
-        }
         let r = tube.diameter / 2.0;
         let mut obstacles = vec![RigidObstacle {
             name: "nozzle_wall".into(),

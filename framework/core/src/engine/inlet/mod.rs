@@ -16,9 +16,11 @@
 //! below the level.
 
 mod disk;
+mod fill;
 mod strip;
 
 pub(crate) use disk::disk_triangles;
+pub(crate) use fill::nozzle_fill;
 
 use super::simulation::Simulation;
 use super::transfer::MeshChange;
