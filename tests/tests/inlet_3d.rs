@@ -17,7 +17,7 @@
 //!    is half the full one, `deposition_full.toml`).
 //! 4. **Bad input** for the round nozzle: a disk off the inlet level, outside the bore, on the
 //!    wrong side of the symmetry plane or short of the hexagon's share of the disk,
-//!    `[nozzle.layer_bodies]` on a 3D mesh, an unknown `nozzle.symmetry`.
+//!    `[nozzle.layer_bodies]` on a path of one layer, an unknown `nozzle.symmetry`.
 
 use std::collections::HashMap;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
@@ -464,9 +464,9 @@ fn bad_round_nozzle_settings_are_errors() {
     // half disk.
     let e = error(&["mesh.radius=0.015"]);
     assert!(e.contains("0.537 of the half disk") && e.contains("at least the inscribed hexagon's 0.827"), "{e}");
-    // Layer bodies (with the tying they need) on the 3D mesh.
+    // Layer bodies (with the tying they need) on a path of one layer.
     let e = error(&["effects.tying=true", "nozzle.layer_bodies={tying=\"transmission_matrix\"}"]);
-    assert!(e.contains("`[nozzle.layer_bodies]`") && e.contains("2D slot nozzle") && e.contains("leave it out"), "{e}");
+    assert!(e.contains("`nozzle.layer_bodies`") && e.contains("the nozzle path has one layer"), "{e}");
     let e = error(&["nozzle.symmetry=\"x\""]);
     assert!(e.contains("`nozzle.symmetry` = \"x\"") && e.contains("allowed is \"y\""), "{e}");
 }

@@ -1,0 +1,170 @@
+//! Layers printed one on the other through the 3D round nozzle, each its own PFEM body tied to
+//! the layer below (engine/layers.rs, engine/inlet/fill.rs; the seed paper's section 4), on the
+//! half model. Two short layers (`tests/data/layers_3d/two_layers.toml`: 0.08 m each, v = 5 cm/s,
+//! d = 4 cm, h = 2 cm, `Q = k_Q v h d/2`; 12 s in the test profile) in the default tier;
+//! example 06's three layers in the ignored tier. What can fail:
+//!
+//! - the force balance of every step: bed, nozzle wall and inlet disk against the weight of all
+//!   layers (a tie that leaks force in 3D, a layer left out of gravity);
+//! - the mass of every layer against the nozzle's fill plus the inlet integral `∫ Q dt` over the
+//!   layer's span (a lost or doubled disk layer, a fill at the wrong place, material cut twice);
+//! - the cut: the layer left loses at most the material inside the bore, `A H` (the fill's
+//!   volume), and keeps its mass afterwards within the remeshing share;
+//! - the new layer starts at the nozzle's new position (its first cells inside the bore there);
+//! - the cross-section of every layer behind the nozzle against `Q/v = k_Q h d/2`;
+//! - tied vs merged layers (`merge_coincident`): the same masses and layer tops.
+
+use nalgebra::Vector3;
+use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
+use strata_tests::scene_simulation;
+
+const TWO_LAYERS: &str = "data/layers_3d/two_layers.toml";
+const DENSITY: f64 = 2070.0;
+const GRAVITY: f64 = 9.81;
+/// The half model's rate `Q = k_Q v h d/2` (m³/s), speed `v` (m/s), and the start of the path.
+const RATE: f64 = 1.0 * 0.05 * 0.02 * 0.04 / 2.0;
+const SPEED: f64 = 0.05;
+const START: f64 = 0.6;
+/// Layer length of the two-layer scene (m), its change of layer and its end (s).
+const LENGTH: f64 = 0.08;
+const CHANGE: f64 = START + LENGTH / SPEED;
+const END: f64 = START + 2.0 * LENGTH / SPEED;
+/// The half disk of the 2-ring `cylinder` mesh (half the inscribed 12-gon `3 R²`), the inlet
+/// height `H` and the disk layer's spacing `s`: the fill is `A H`, one disk layer `A s`.
+const DISK_AREA: f64 = 3.0 * 0.02 * 0.02 / 2.0;
+const INLET_HEIGHT: f64 = 0.02;
+const SPACING: f64 = 0.01;
+/// The bound on the share of the material the remeshes may change: a regression bound, not an
+/// accuracy claim. Most of it is the lip cells removed in the nozzle's wall after every remesh
+/// (engine/remesh_obstacles.rs). Measured: 3.2 % on one 0.12 m strand (tests/tests/inlet_3d.rs),
+/// 3.6 % on example 06 (three 0.2 m layers, Δt = 0.01 s) and 6.6 % on these two 0.08 m layers at
+/// Δt = 0.02 s, whose layer starts and ends are a larger part of the material. The entry
+/// compression: new material enters at the inlet's pressure, `|p|/K` ≈ ρ g 4 cm / 65 kPa = 1.2 %
+/// (1.6 % measured on the strand).
+const REMESHING_SHARE: f64 = 0.08;
+const ENTRY_COMPRESSION: f64 = 0.02;
+
+/// Per accepted step: time, `(obstacles + inlet)_z / W`, the layers' stress-free measures and the
+/// global remeshing change of the stress-free measure so far.
+#[derive(Default)]
+struct Record {
+    rows: Vec<(f64, f64, Vec<f64>, f64)>,
+    /// The cells of the new layer right after it started: their centroids.
+    new_layer: Vec<Vector3<f64>>,
+    layers_started: usize,
+}
+
+impl Observer for Record {
+    fn step_done(&mut self, sim: &Simulation, _: &StepReport) -> Result<(), String> {
+        let masses = sim.body_stress_free_measures();
+        let weight = DENSITY * GRAVITY * masses.iter().sum::<f64>();
+        let obstacles: Vector3<f64> = sim.obstacle_forces().iter().sum();
+        let inlet = sim.inlet_force();
+        let remeshing = sim.measure_balance.remeshing_mass;
+        self.rows.push((sim.time, (obstacles.z + inlet.z) / weight, masses, remeshing));
+        if sim.counters.layers_started > self.layers_started {
+            self.layers_started = sim.counters.layers_started;
+            let mesh = &sim.model.mesh;
+            let (cells, _) = sim.bodies_of_cells_and_nodes().expect("layer bodies");
+            self.new_layer = (0..mesh.n_cells())
+                .filter(|&c| cells[c] == self.layers_started)
+                .map(|c| mesh.cell(c).iter().map(|&n| mesh.nodes[n]).sum::<Vector3<f64>>() / 4.0)
+                .collect();
+        }
+        Ok(())
+    }
+}
+
+/// The state of the last step ending at or before `t`.
+fn at(rows: &[(f64, f64, Vec<f64>, f64)], t: f64) -> &(f64, f64, Vec<f64>, f64) {
+    rows.iter().rev().find(|r| r.0 <= t + 1e-9).expect("a step before t")
+}
+
+fn print(scene: &str, overrides: &[&str]) -> (Simulation, Record) {
+    let (mut sim, control): (Simulation, RunControl) = scene_simulation(scene, overrides);
+    let mut record = Record::default();
+    run(&mut sim, control, &mut record).unwrap_or_else(|e| panic!("{scene} runs to its end: {e}"));
+    (sim, record)
+}
+
+/// Top of body `body` at `x` on the symmetry plane (largest z of its nodes within 5 mm of x and
+/// of the plane y = 0), m.
+fn top(sim: &Simulation, body: usize, x: f64) -> f64 {
+    let (_, nodes) = sim.bodies_of_cells_and_nodes().expect("layer bodies");
+    let p = &sim.model.mesh.nodes;
+    (0..p.len())
+        .filter(|&n| nodes[n] == body && (p[n].x - x).abs() < 0.005 && p[n].y < 0.005)
+        .map(|n| p[n].z)
+        .fold(f64::NAN, f64::max)
+}
+
+/// Equilibrium, mass per layer, the cut and the new layer's start of the two-layer print.
+#[test]
+fn two_layers_balance_their_weight_and_mass_and_start_in_the_nozzle() {
+    let (sim, record) = print(TWO_LAYERS, &[]);
+    let rows = &record.rows;
+    assert_eq!(sim.counters.layers_started, 1, "one change of layer");
+    // Equilibrium (quasi-static) at every step: the bed, the nozzle wall (its vertical share: the
+    // outlet's annulus and the bore's tangent planes) and the inlet disk carry the weight of both
+    // layers through the ties. It holds whenever every body's gravity, every support and every
+    // tie row (3D rows of T summing to 1) enter the sums, so it checks that bookkeeping, not the
+    // physics; Newton's relative tolerance 1e-8 of residuals of the order of the weight.
+    for (t, ratio, masses, _) in rows {
+        assert!((ratio - 1.0).abs() < 1e-6, "t = {t}: (obstacles + inlet)_z / W = {ratio}, masses {masses:?}");
+    }
+    // Mass of every layer when the nozzle leaves it, against its fill (the initial half cylinder
+    // for layer 1, the fill of the bore for layer 2: `A H` each) plus `∫ Q dt` over its span.
+    // They differ by the disk layer not yet made into cells (less than `A s`), the entry
+    // compression and the remeshes' share (bounded below; the global remeshing change is
+    // asserted within it too).
+    let spans = [(0.0, CHANGE), (CHANGE, END)];
+    let remeshing = at(rows, END).3;
+    for (k, &(from, to)) in spans.iter().enumerate() {
+        let mass = at(rows, to - 1e-6).2[k];
+        let expected = DISK_AREA * INLET_HEIGHT + RATE * (to - from);
+        let budget = DISK_AREA * SPACING + (ENTRY_COMPRESSION + REMESHING_SHARE) * expected;
+        eprintln!(
+            "layer {}: Σ V/J = {mass:.5e} m³, fill + ∫Q dt = {expected:.5e} m³ ({:+.2} %), budget ±{budget:.2e}",
+            k + 1,
+            100.0 * (mass / expected - 1.0)
+        );
+        assert!((mass - expected).abs() <= budget, "layer {}: {mass:e} vs {expected:e}", k + 1);
+    }
+    let total: f64 = at(rows, END).2.iter().sum();
+    eprintln!("remeshing changed the stress-free volume by {remeshing:.3e} m³ ({:+.2} %)", 100.0 * remeshing / total);
+    assert!(remeshing.abs() <= REMESHING_SHARE * total, "remeshing {remeshing:e} of {total:e}");
+    // The cut takes from layer 1 at most the material inside the bore above the outlet (the
+    // fill's volume `A H`, with the nozzle's lip cells) and layer 1 keeps its mass afterwards up
+    // to what the remeshes change in it (the layer below is remeshed at every step too).
+    let (before, after, end) = (at(rows, CHANGE - 1e-6).2[0], at(rows, CHANGE + 0.03).2[0], at(rows, END).2[0]);
+    let cut = before - after;
+    eprintln!("layer 1: {before:.5e} before the change, {after:.5e} after its cut, {end:.5e} at the end");
+    assert!(cut >= 0.0 && cut <= 1.5 * DISK_AREA * INLET_HEIGHT, "the cut took {cut:e} m³");
+    assert!((end / after - 1.0).abs() < REMESHING_SHARE, "layer 1 changed by {:e} after its cut", end / after - 1.0);
+    // Layer 2 starts in the bore at its start, x = 0, 2 cm higher: every centroid of its first
+    // cells within the bore r ≤ d/2 and between the new outlet z = 2h and the inlet level.
+    assert!(!record.new_layer.is_empty());
+    for c in &record.new_layer {
+        let r = c.x.hypot(c.y);
+        assert!(r <= 0.02 && (0.04 - 0.01..=0.06).contains(&c.z), "a cell of the new layer at {c:?}");
+    }
+}
+
+/// Tied vs merged layers: the transmission matrix (weak continuity, numerics §11) and
+/// `merge_coincident` (the upper layer's surface nodes collocated on the lower surface) impose the
+/// same no-slip interface and differ between its nodes. Each layer's stress-free measure must
+/// agree within what the remeshes of two slightly different shapes may change
+/// ([`REMESHING_SHARE`]; measured 0.3 % and 2.5 %), and the tops of both layers at mid-length on
+/// the symmetry plane within a fifth of the spacing (2 mm; measured 0.25 and 0.17 mm).
+#[test]
+fn tied_and_merged_layers_print_alike_in_3d() {
+    let (tied, _) = print(TWO_LAYERS, &[]);
+    let (merged, _) = print(TWO_LAYERS, &["nozzle.layer_bodies.tying=\"merge_coincident\""]);
+    let (mt, mm) = (tied.body_stress_free_measures(), merged.body_stress_free_measures());
+    for k in 0..2 {
+        let (a, b) = (top(&tied, k, LENGTH / 2.0), top(&merged, k, LENGTH / 2.0));
+        eprintln!("layer {}: Σ V/J {:.5e} vs {:.5e} m³, top at x = L/2 {a:.5} vs {b:.5} m", k + 1, mt[k], mm[k]);
+        assert!((mm[k] / mt[k] - 1.0).abs() < REMESHING_SHARE, "layer {}: measures {} vs {}", k + 1, mt[k], mm[k]);
+        assert!((a - b).abs() < 0.2 * SPACING, "layer {}: tops {a} vs {b}", k + 1);
+    }
+}
