@@ -168,3 +168,40 @@ fn tied_and_merged_layers_print_alike_in_3d() {
         assert!((a - b).abs() < 0.2 * SPACING, "layer {}: tops {a} vs {b}", k + 1);
     }
 }
+
+/// Example 06, the reference scene of the seed paper's section 4 (three 0.2 m layers, half
+/// model), run to its end (ignored: about 5 min; `cargo test --release -p strata-tests --test
+/// layers_3d example -- --ignored --nocapture`). Behind the nozzle the strand of every layer has
+/// the cross-section `Q/v = k_Q h d/2` = 4e-4 m² (mass conservation along a steady strand: what
+/// leaves the nozzle per length of path), at three planes `x` = 0.08, 0.10, 0.12 m in the middle
+/// of the layers, within the remeshing share and the entry compression (the budget of the first
+/// test). Printed: the section of every layer at each plane, its width (full print: twice the
+/// half model's extent in y) and height, and the lowest layer's width once three layers stand.
+#[test]
+#[ignore]
+fn example_06_layers_have_the_cross_section_q_over_v() {
+    let (sim, record) = print("../examples/06_three_layers_3d/scene.toml", &[]);
+    assert_eq!(sim.counters.layers_started, 2, "three layers");
+    let (cells, _) = sim.bodies_of_cells_and_nodes().expect("layer bodies");
+    let expected = RATE / SPEED;
+    let remeshing = at(&record.rows, f64::INFINITY).3;
+    eprintln!("remeshing changed the stress-free volume by {remeshing:.3e} m³");
+    for x in [0.08, 0.1, 0.12] {
+        let plane = strata::mesh::SlicePlane::new(Vector3::new(x, 0.0, 0.0), Vector3::x(), Vector3::z())
+            .expect("a plane across the path");
+        for layer in 0..3 {
+            let cut = strata::mesh::slice(&sim.model.mesh, &plane, |c| cells[c] == layer).expect("the cut");
+            let area = cut.area();
+            let ([_, y_max], [z_min, z_max]) = cut.extent().expect("the layer crosses the plane");
+            eprintln!(
+                "x = {x} m, layer {}: section {area:.4e} m² ({:+.2} % of Q/v), width {:.4} m, height {:.4} m",
+                layer + 1,
+                100.0 * (area / expected - 1.0),
+                2.0 * y_max,
+                z_max - z_min
+            );
+            let budget = ENTRY_COMPRESSION + REMESHING_SHARE;
+            assert!((area / expected - 1.0).abs() < budget, "layer {} at x = {x}: {area:e} vs Q/v", layer + 1);
+        }
+    }
+}
