@@ -13,6 +13,8 @@
 //! obstacle `B(t)` (at its translation `o(t)` at the time of the remesh) than the depth the
 //! contact lets a node be (`PENETRATION · h`, engine/contact.rs): `depth_B(x − o(t)) > 1e-3 h`.
 //! Between remeshes a cell can still reach into an obstacle by the relative motion of a step.
+//! A cell with a face on the inlet disk is never removed: the disk must stay whole for the next
+//! layer of the inlet (a 1 cm standoff lost a disk triangle to the removal and stopped the print).
 //! 3D meshes only: `pfem_2d` keeps the current boundary edge by edge and inserts no particle on a
 //! cell's edge, and the 2D slot nozzle's layer carries `Q/v` within 1 % without the removal
 //! (tests/tests/inlet.rs), where removing its cells at the lip at every remesh took 3–4 % of the
@@ -46,6 +48,16 @@ pub(crate) fn cells_outside(mesh: &Mesh, obstacles: &[(&Shape, Vector3<f64>)], t
         .collect()
 }
 
+/// Marks as kept every cell of `mesh` with a face on the inlet disk `disk` (three of its nodes in
+/// the node set).
+fn keep_disk_cells(mesh: &Mesh, disk: &[usize], kept: &mut [bool]) {
+    let mut on_disk = vec![false; mesh.n_nodes()];
+    disk.iter().for_each(|&n| on_disk[n] = true);
+    for (c, keep) in kept.iter_mut().enumerate() {
+        *keep |= mesh.cell(c).iter().filter(|&&n| on_disk[n]).count() >= 3;
+    }
+}
+
 /// `remeshed` without the cells not `kept`, its facet sets without the facets of no kept cell,
 /// and its report measured again over the kept cells (`measure_before` is the remesher's).
 fn keep_cells(mut remeshed: Remeshed, kept: &[bool]) -> Remeshed {
@@ -77,7 +89,10 @@ fn keep_cells(mut remeshed: Remeshed, kept: &[bool]) -> Remeshed {
 
 impl Simulation {
     /// `remeshed` without its cells in the obstacles (module doc; a 3D mesh); how many were
-    /// removed.
+    /// removed. A cell with a face on the inlet disk (three nodes of the inlet's node set) is
+    /// kept: the nozzle prescribes the disk inside its bore, and the next layer of the inlet is
+    /// built on the disk's boundary triangles (engine/inlet/disk.rs), which the removal would cut
+    /// out of the disk (a cell under the disk whose other node the step pushed into the wall).
     pub(crate) fn remove_cells_in_obstacles(&self, remeshed: Remeshed) -> Result<(Remeshed, usize), String> {
         let obstacles = &self.model.process.obstacles;
         if self.dim() != 3 || obstacles.is_empty() {
@@ -85,7 +100,10 @@ impl Simulation {
         }
         let offsets = self.offsets_at(self.time)?;
         let shapes: Vec<(&Shape, Vector3<f64>)> = obstacles.iter().map(|o| &o.shape).zip(offsets).collect();
-        let kept = cells_outside(&remeshed.mesh, &shapes, self.penetration_tolerance());
+        let mut kept = cells_outside(&remeshed.mesh, &shapes, self.penetration_tolerance());
+        if let Some(disk) = self.model.process.inlet.as_ref().and_then(|i| remeshed.mesh.node_sets.get(&i.set)) {
+            keep_disk_cells(&remeshed.mesh, disk, &mut kept);
+        }
         let removed = kept.iter().filter(|&&k| !k).count();
         Ok(if removed == 0 { (remeshed, 0) } else { (keep_cells(remeshed, &kept), removed) })
     }
@@ -115,6 +133,25 @@ mod tests {
         }
         assert_eq!(kept.iter().filter(|&&k| !k).count(), 4);
         assert!(cells_outside(&cube, &shapes, 0.5).iter().all(|&k| k));
+    }
+
+    /// The cells of the cube that would be removed keep only where they have a face on the
+    /// "disk" (here the face `x = 1`'s nodes 1, 3, 5, 7 of the box numbering: the cells with three
+    /// nodes at `x = 1`); the cells with at most two disk nodes stay removed.
+    #[test]
+    fn a_cell_on_the_inlet_disk_is_kept() {
+        let cube = box_mesh([0.0; 3], [1.0; 3], [1, 1, 1]);
+        let obstacle = Shape::Box { lower: Vector3::new(0.5, -1.0, -1.0), upper: Vector3::new(2.0, 2.0, 2.0) };
+        let mut kept = cells_outside(&cube, &[(&obstacle, Vector3::new(0.1, 0.0, 0.0))], 1e-12);
+        let disk: Vec<usize> = (0..cube.n_nodes()).filter(|&n| cube.nodes[n].x == 1.0).collect();
+        assert_eq!(disk.len(), 4);
+        let on_disk = |c: usize| cube.cell(c).iter().filter(|n| disk.contains(n)).count();
+        let removed_before: Vec<usize> = (0..6).filter(|&c| !kept[c]).collect();
+        keep_disk_cells(&cube, &disk, &mut kept);
+        for c in removed_before {
+            assert_eq!(kept[c], on_disk(c) >= 3, "cell {c} with {} disk nodes", on_disk(c));
+        }
+        assert!((0..6).any(|c| on_disk(c) >= 3) && (0..6).any(|c| !kept[c]), "both cases occur");
     }
 
     /// The lip of a nozzle: the tube `1 ≤ r ≤ 2`, `0 ≤ z ≤ 1` (bore of radius 1 above the outlet
