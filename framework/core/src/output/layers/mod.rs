@@ -2,20 +2,28 @@
 //! Daadouch & Meschke 2024, §4.2; numerics §13), accumulated over the accepted steps and written
 //! into `layers/` of the run's directory (docs/output.md):
 //!
+//! The vertical axis is the mesh's last (`dim − 1`): `y` in 2D (plane strain, measures per unit
+//! depth), `z` in 3D (the nozzle moving along `x`, across the path `y`; in the half model the
+//! material at `y ≥ y_s` of the symmetry plane, [`sample::symmetry_plane`]).
+//!
 //! - **contact tractions** (`traction_<pair>.csv`): pair 0 is layer 1 on the bed, pair `k ≥ 1`
 //!   layer `k + 1` on layer `k`. At every step while the upper layer of a pair is printed, the
 //!   vertical traction `t_z` on the upper body (compression < 0; [`sample`]) of every node in
 //!   contact is binned by its distance to the nozzle `ξ = x − x_n(t)` (bins of the nozzle's row
 //!   spacing, edges at `ξ = i·s`) and averaged over the width and over time in the nozzle's
-//!   frame, weighted by the node's lumped contact length `D_a` and the step size:
-//!   `t̄(ξ_b) = Σ_steps Σ_{a∈b} Δt D_a t_z,a / Σ_steps Σ_{a∈b} Δt D_a`. The mean contact length of
-//!   the bin over the pair's time, `ℓ̄_b = Σ Δt D_a / T`, makes `Σ_b t̄_b ℓ̄_b` the time-mean
-//!   vertical force through the interface, `−(1/T) ∫ F_z dt` (quasi-static balance: the upper
-//!   layer's weight less what the inlet carries).
+//!   frame, weighted by the node's lumped contact measure `D_a` (a length in 2D, an area in 3D)
+//!   and the step size: `t̄(ξ_b) = Σ_steps Σ_{a∈b} Δt D_a t_z,a / Σ_steps Σ_{a∈b} Δt D_a`, a
+//!   force per area (Pa) in both. The mean contact measure of the bin over the pair's time,
+//!   `ℓ̄_b = Σ Δt D_a / T` (m in 2D, m² in 3D: in 3D the contact area of the bin, across the
+//!   width), makes `Σ_b t̄_b ℓ̄_b` the time-mean vertical force through the interface,
+//!   `−(1/T) ∫ F_z dt` (N/m in 2D, N in 3D — of the modelled half in the half model;
+//!   quasi-static balance: the upper layer's weight less what the inlet carries).
 //! - **profiles** (`profile_<n>.csv`) at the instants `n = 1, 2, …` layers are printed (the
-//!   layer changes and the end of the run): the top of every layer per x bin (largest y of its
-//!   nodes) and its thickness `h_l(x) = top_l(x) − top_{l−1}(x)` (`top_0` = the bed's top).
-//! - **steady heights**: over the middle half of the layer's path, the window
+//!   layer changes and the end of the run): the top of every layer per x bin (largest `y` in 2D,
+//!   largest `z` in 3D of its nodes) and its thickness `h_l(x) = top_l(x) − top_{l−1}(x)`
+//!   (`top_0` = the bed's top).
+//! - **steady heights** (2D) and **steady cross-sections** (3D): over the middle half of the
+//!   layer's path, the window
 //!   `[x_from, x_to] = [x_s + L/4, x_s + 3L/4]` (`x_s`, `x_s + L` the nozzle's x where it started
 //!   and, at that instant, where it is or left the layer), the steady-state height of layer `l`
 //!   is its area per length `h̄_l = A_l(x_from, x_to) / (x_to − x_from)`, `A_l` the area of the
@@ -23,10 +31,19 @@
 //!   ([`strip_area`]): the mean thickness over the window where the layer covers it, whatever
 //!   the positions of its nodes. Next to it, for comparison, the mean of `h_l` over the bins whose
 //!   centre lies in the window (the top of a bin is one node's height: a remesh that moves one
-//!   surface node moves it by a fraction of a cell). 2D only: the post-processing refuses a 3D
-//!   mesh.
+//!   surface node moves it by a fraction of a cell). In 3D the same window gives the layer's
+//!   steady cross-sectional area `A_l = V_l(x_from, x_to) / (x_to − x_from)`, `V_l` the volume of
+//!   its tetrahedra clipped exactly to the slab `x_from ≤ x ≤ x_to` ([`slab_volume`]); in the
+//!   half model that is the modelled half's, and `2 A_l` the full print's.
+//! - **sections** (3D, [`sections`]): every layer cut by planes `x = const` in its window (five,
+//!   at the midpoints of five equal parts): its width (extent in `y`, doubled about the symmetry
+//!   plane in the half model), height (extent in `z`) and area, means over the planes; in 3D
+//!   these heights are the steady heights `h̄_l`. The outlines (`section_<n>.csv`) and the figure
+//!   of the lowest layers' outlines after 1, 2, … layers (`sections.svg`, [`svg`]).
 //! - **summary** (`summary.json`): per instant the steady heights, the lowest layer's relative
-//!   height change `(h_1(n) − h_1(1)) / h_1(1)` and the yielded fraction of every layer; per
+//!   height change `(h_1(n) − h_1(1)) / h_1(1)` (in 3D also the relative width change
+//!   `(w_1(n) − w_1(1)) / w_1(1)`, Eq. (37), and the sections' widths and areas) and the yielded
+//!   fraction of every layer; per
 //!   pair the peak averaged traction `t̄_max = min_b t̄_b` over the bins whose mean contact
 //!   length is at least half the largest bin's (`ℓ̄_b ≥ max ℓ̄ / 2`), the substrate's yield stress `τ0` at
 //!   its current age under the nozzle (mean of the law's `yield_stress` state field over the
@@ -39,7 +56,10 @@
 mod bins;
 mod report;
 mod sample;
+pub mod sections;
+pub mod slab_volume;
 pub mod strip_area;
+pub mod svg;
 
 pub use bins::{Bin, Bins};
 pub use report::{InstantSummary, LayersSummary, NamedInstantSummary, PairSummary, TractionRow};
@@ -77,14 +97,21 @@ struct Instant {
     tops: Vec<BTreeMap<i64, f64>>,
     /// The x window of every layer's steady-state height, m.
     windows: Vec<(f64, f64)>,
-    /// The area of every layer inside its window, `A_l(x_from, x_to)`, m² (per unit depth).
-    window_areas: Vec<f64>,
+    /// The measure of every layer inside its window: in 2D the area `A_l(x_from, x_to)`, m² (per
+    /// unit depth); in 3D the volume `V_l(x_from, x_to)`, m³ (of the modelled half).
+    window_measures: Vec<f64>,
+    /// Every layer's sections at the planes of its window (3D; empty in 2D).
+    sections: Vec<sections::LayerSections>,
     states: Vec<LayerState>,
 }
 
 /// The layer post-processing of a run (see the module).
 #[derive(Debug, Clone)]
 pub struct LayerPost {
+    /// Dimension of the mesh, 2 or 3.
+    dim: usize,
+    /// The half model's symmetry plane `y = y_s` (3D), `None` for a whole model.
+    symmetry: Option<f64>,
     plan: LayerPlan,
     bodies: Vec<usize>,
     /// Slot width `d` and bin width `s` (the nozzle's row spacing), m.
@@ -108,13 +135,6 @@ impl LayerPost {
     pub fn new(sim: &Simulation) -> Result<Option<Self>, String> {
         let Some(inlet) = sim.model.process.inlet.as_ref() else { return Ok(None) };
         let Some(plan) = inlet.layers.clone() else { return Ok(None) };
-        if sim.dim() != 2 {
-            return Err(format!(
-                "the layer post-processing (layers/) is 2D only: its heights are areas per length in the \
-                 x–y plane, and this mesh is {}D",
-                sim.dim()
-            ));
-        }
         let bodies = sample::layer_bodies(sim, &plan);
         let start = inlet.motion.position(0.0)?.x;
         let (mut starts, mut ends) = (vec![start], Vec::new());
@@ -134,6 +154,8 @@ impl LayerPost {
             yielded_max: 0.0,
         };
         Ok(Some(Self {
+            dim: sim.dim(),
+            symmetry: sample::symmetry_plane(sim),
             pairs: vec![pair; bodies.len()],
             bed_top: sample::bed(sim).map_or(0.0, |b| b.1),
             plan,
@@ -225,8 +247,18 @@ impl LayerPost {
                 (from + length / 4.0, from + 3.0 * length / 4.0)
             })
             .collect();
-        let window_areas = sample::window_areas(sim, bodies, &windows)?;
-        Ok(Instant { layers, time: sim.time, tops, windows, window_areas, states: states[..layers].to_vec() })
+        let window_measures = sample::window_measures(sim, bodies, &windows)?;
+        let sections =
+            if self.dim == 3 { sample::layer_sections(sim, bodies, &windows, self.symmetry)? } else { Vec::new() };
+        Ok(Instant {
+            layers,
+            time: sim.time,
+            tops,
+            windows,
+            window_measures,
+            sections,
+            states: states[..layers].to_vec(),
+        })
     }
 
     /// Records the end of the run (or of its interruption) as the instant of the layers printed
@@ -252,8 +284,28 @@ impl LayerPost {
         report::summary(self)
     }
 
+    /// The figure `layers/sections.svg` (3D): per instant, the outlines of its layers at the
+    /// middle plane of each one's window.
+    pub fn sections_svg(&self) -> String {
+        let mut instants: Vec<&Instant> = self.instants.iter().collect();
+        instants.sort_by_key(|i| i.layers);
+        let figure: Vec<svg::FigureInstant> = instants
+            .iter()
+            .map(|i| svg::FigureInstant {
+                layers: i.layers,
+                segments: i
+                    .sections
+                    .iter()
+                    .filter_map(|s| s.middle())
+                    .flat_map(|p| p.outline.iter().copied())
+                    .collect(),
+            })
+            .collect();
+        svg::sections_svg(&figure, self.symmetry)
+    }
+
     /// Writes `layers/traction_<pair>.csv`, `layers/profile_<n>.csv` and `layers/summary.json`
-    /// into `dir`, each atomically.
+    /// into `dir`, each atomically; in 3D also `layers/section_<n>.csv` and `layers/sections.svg`.
     pub fn write(&self, dir: &Path) -> Result<(), String> {
         let dir = dir.join("layers");
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -262,10 +314,16 @@ impl LayerPost {
             super::write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
         };
         for (k, p) in self.pairs.iter().enumerate().filter(|(_, p)| p.steps > 0) {
-            put(format!("traction_{k}.csv"), report::traction_csv(&p.bins, p.time))?;
+            put(format!("traction_{k}.csv"), report::traction_csv(&p.bins, p.time, self.dim))?;
         }
         for i in &self.instants {
             put(format!("profile_{}.csv", i.layers), report::profile_csv(i, self.bin, self.bed_top))?;
+            if self.dim == 3 {
+                put(format!("section_{}.csv", i.layers), report::section_csv(i))?;
+            }
+        }
+        if self.dim == 3 {
+            put("sections.svg".into(), self.sections_svg())?;
         }
         for (k, i) in &self.named {
             put(format!("profile_at_{k}.csv"), report::profile_csv(i, self.bin, self.bed_top))?;

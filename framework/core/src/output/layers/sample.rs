@@ -1,15 +1,23 @@
 //! What the layer post-processing reads from one accepted step of a layered print: where the
 //! nozzle is, which layer it prints, the vertical contact tractions under that layer, the top of
-//! every layer, its area inside its steady-state window and the state of every layer's material.
+//! every layer, its area (2D) or volume (3D) inside its steady-state window, its cross-sections
+//! (3D) and the state of every layer's material. The vertical axis is the mesh's last, `y` in 2D
+//! and `z` in 3D (`dim − 1`).
 
 use crate::engine::{LayerPlan, Simulation};
 use crate::mesh::facet_measure;
+use crate::model::Shape;
 
 /// Relative tolerance on times: the run lands a step on every layer change up to round-off.
 const TIME_TOLERANCE: f64 = 1e-9;
 
 /// Relative tolerance (of the bed's size) within which a node lies on the bed's top face.
 const ON_BED: f64 = 1e-9;
+
+/// Deviation of a unit normal from `+e_y` within which a fixed half-space is the symmetry plane
+/// of the half model: the scene builds it with the normal `+e_y` exactly
+/// (scene/round_nozzle.rs), so anything above round-off is another plane.
+const SYMMETRY_NORMAL: f64 = 1e-9;
 
 /// Whether `t` is the instant `change` (up to the round-off of accumulated steps).
 pub fn at_instant(t: f64, change: f64) -> bool {
@@ -33,16 +41,19 @@ pub fn layer_bodies(sim: &Simulation, plan: &LayerPlan) -> Vec<usize> {
 pub struct TractionSample {
     /// Horizontal position of the node, m.
     pub x: f64,
-    /// Lumped contact length (area per unit depth) of the node, m.
+    /// Lumped contact length (2D: area per unit depth, m) or area (3D, m²) of the node.
     pub length: f64,
-    /// Vertical traction on the upper body, `t_z = −t_y` (compression < 0), Pa.
+    /// Vertical traction on the upper body (compression < 0), Pa: minus the vertical component
+    /// (`y` in 2D, `z` in 3D) of the traction the substrate exerts.
     pub traction: f64,
 }
 
 /// The bed: the highest fixed box whose top lies at or below the lowest node of the first
-/// layer's initial material; `(index, top y, x range)`.
+/// layer's initial material; `(index, top, x range)`, the top its upper face along the vertical
+/// axis (`y` in 2D, `z` in 3D).
 pub fn bed(sim: &Simulation) -> Option<(usize, f64, (f64, f64))> {
-    let lowest = sim.initial_positions.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+    let up = sim.dim() - 1;
+    let lowest = sim.initial_positions.iter().map(|x| x[up]).fold(f64::INFINITY, f64::min);
     sim.model
         .process
         .obstacles
@@ -50,22 +61,39 @@ pub fn bed(sim: &Simulation) -> Option<(usize, f64, (f64, f64))> {
         .enumerate()
         .filter(|(_, o)| o.motion.is_none())
         .filter_map(|(i, o)| o.as_box().map(|(lower, upper)| (i, lower, upper)))
-        .filter(|(_, lower, upper)| upper.y <= lowest + ON_BED * (upper - lower).norm())
-        .max_by(|a, b| a.2.y.total_cmp(&b.2.y))
-        .map(|(i, lower, upper)| (i, upper.y, (lower.x, upper.x)))
+        .filter(|(_, lower, upper)| upper[up] <= lowest + ON_BED * (upper - lower).norm())
+        .max_by(|a, b| a.2[up].total_cmp(&b.2[up]))
+        .map(|(i, lower, upper)| (i, upper[up], (lower.x, upper.x)))
+}
+
+/// The symmetry plane of a 3D half model (`nozzle.symmetry = "y"`, the material at `y ≥ y_s`):
+/// `y_s` of a fixed half-space obstacle whose outward normal (into the material) is `+e_y`
+/// (the frictionless `symmetry_plane` of scene/round_nozzle.rs); `None` in 2D or for a whole model.
+pub fn symmetry_plane(sim: &Simulation) -> Option<f64> {
+    if sim.dim() != 3 {
+        return None;
+    }
+    sim.model.process.obstacles.iter().filter(|o| o.motion.is_none()).find_map(|o| match o.shape {
+        Shape::HalfSpace { point, normal } if (normal - nalgebra::Vector3::y()).norm() <= SYMMETRY_NORMAL => {
+            Some(point.y)
+        }
+        _ => None,
+    })
 }
 
 /// The vertical tractions between layer 1 (body `body`) and the bed: at every node of the body
 /// on the bed's top face, the vertical force the bed exerts (the reaction of its contact dof,
-/// [`Simulation::support_force`]) over the node's lumped contact length `D_a = Σ ℓ_f / 2` over
-/// the body's surface facets (`<body>.surface`) with both nodes on the bed. A node on the bed
-/// without such a facet (a single point touching) has no length and gives no sample.
+/// [`Simulation::support_force`]) over the node's lumped contact measure `D_a = Σ |f| / n_f`
+/// over the body's surface facets (`<body>.surface`) with all their `n_f` nodes on the bed: in
+/// 2D the length `Σ ℓ_f / 2` of segments, in 3D the area `Σ A_f / 3` of triangles. A node on the
+/// bed without such a facet (a point or an edge touching) has no measure and gives no sample.
 pub fn bed_tractions(sim: &Simulation, body: usize) -> Vec<TractionSample> {
     let Some((_, top, (x0, x1))) = bed(sim) else { return Vec::new() };
     let mesh = &sim.model.mesh;
     let Some((_, node_body)) = sim.bodies_of_cells_and_nodes() else { return Vec::new() };
     let tol = ON_BED * (x1 - x0).abs().max(1.0);
-    let on_bed = |n: usize| node_body[n] == body && (mesh.nodes[n].y - top).abs() <= tol;
+    let axis = mesh.dim - 1;
+    let on_bed = |n: usize| node_body[n] == body && (mesh.nodes[n][axis] - top).abs() <= tol;
     let Some(name) = sim.plugins.bodies[body].name.as_deref() else { return Vec::new() };
     let Some(surface) = mesh.facet_sets.get(&crate::engine::surface_set_name(name)) else { return Vec::new() };
     let mut length = vec![0.0; mesh.n_nodes()];
@@ -76,7 +104,6 @@ pub fn bed_tractions(sim: &Simulation, body: usize) -> Vec<TractionSample> {
             facet.iter().for_each(|&n| length[n] += share);
         }
     }
-    let axis = mesh.dim - 1;
     (0..mesh.n_nodes())
         .filter(|&n| length[n] > 0.0)
         .map(|n| TractionSample {
@@ -88,8 +115,8 @@ pub fn bed_tractions(sim: &Simulation, body: usize) -> Vec<TractionSample> {
 }
 
 /// The vertical tractions on the tied interface of tying pair `pair` (the upper layer's surface
-/// is the target): `t_z = −t_y` of [`Simulation::interface_tractions`] at every tied node, with
-/// its lumped target length `D_aa`.
+/// is the target): minus the vertical component of [`Simulation::interface_tractions`] at every
+/// tied node, with its lumped target measure `D_aa` (length in 2D, area in 3D).
 pub fn tied_tractions(sim: &Simulation, pair: usize) -> Vec<TractionSample> {
     let axis = sim.dim() - 1;
     sim.interface_tractions()
@@ -102,14 +129,15 @@ pub fn tied_tractions(sim: &Simulation, pair: usize) -> Vec<TractionSample> {
 /// The state of one layer's material at a step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LayerState {
-    /// Measure (area per unit depth in 2D) of its stress points, `Σ V`, m².
+    /// Measure of its stress points, `Σ V`: m² per unit depth in 2D, m³ in 3D.
     pub measure: f64,
-    /// Measure of its stress points whose law's `yielded` state field is positive, m².
+    /// Measure of its stress points whose law's `yielded` state field is positive (m², m³).
     pub yielded: f64,
     /// `Σ V τ0` over its stress points within `|x − x_nozzle| ≤ d/2` (the law's `yield_stress`
-    /// state field: `τ0` at the point's current age), Pa·m².
+    /// state field: `τ0` at the point's current age), Pa·m² (2D), Pa·m³ (3D); in 3D the region
+    /// is the slab `|x − x_nozzle| ≤ d/2` across the width.
     pub under_nozzle_yield_stress: f64,
-    /// `Σ V` of the stress points within `|x − x_nozzle| ≤ d/2` that have a `yield_stress` field, m².
+    /// `Σ V` of the stress points within `|x − x_nozzle| ≤ d/2` that have a `yield_stress` field (m², m³).
     pub under_nozzle_measure: f64,
 }
 
@@ -168,25 +196,29 @@ pub fn layer_states(sim: &Simulation, bodies: &[usize], x_nozzle: f64, width: f6
 }
 
 /// The top of every layer along x: per bin of `width` (bin `i` = `[i·w, (i + 1)·w)`), the largest
-/// y of the layer's nodes in it; `tops[l]` maps bin index → top, m.
+/// vertical coordinate (`y` in 2D, `z` in 3D) of the layer's nodes in it; `tops[l]` maps bin
+/// index → top, m.
 pub fn layer_tops(sim: &Simulation, bodies: &[usize], width: f64) -> Vec<std::collections::BTreeMap<i64, f64>> {
     let Some((_, node_body)) = sim.bodies_of_cells_and_nodes() else { return vec![Default::default(); bodies.len()] };
     let mesh = &sim.model.mesh;
+    let up = mesh.dim - 1;
     let mut used = vec![false; mesh.n_nodes()];
     mesh.cells.iter().for_each(|&n| used[n] = true);
     bodies
         .iter()
         .map(|&body| {
             let nodes = (0..mesh.n_nodes()).filter(|&n| used[n] && node_body[n] == body);
-            super::bins::bin_maxima(width, nodes.map(|n| (mesh.nodes[n].x, mesh.nodes[n].y)))
+            super::bins::bin_maxima(width, nodes.map(|n| (mesh.nodes[n].x, mesh.nodes[n][up])))
         })
         .collect()
 }
 
-/// The area of every layer inside its x window: `A_l = ` [`strip_area`](super::strip_area::strip_area)
-/// of the cells of body `bodies[l]` (current configuration) in `windows[l] = (x_from, x_to)`, m²
-/// per unit depth. An error for a mesh whose cells have no named bodies or that is not 2D.
-pub fn window_areas(sim: &Simulation, bodies: &[usize], windows: &[(f64, f64)]) -> Result<Vec<f64>, String> {
+/// The measure of every layer inside its x window `windows[l] = (x_from, x_to)`, the cells of body
+/// `bodies[l]` at the current configuration clipped exactly: in 2D the area
+/// [`strip_area`](super::strip_area::strip_area), m² per unit depth; in 3D the volume
+/// [`slab_volume`](super::slab_volume::slab_volume), m³ (of the modelled half in the half
+/// model). An error for a mesh whose cells have no named bodies.
+pub fn window_measures(sim: &Simulation, bodies: &[usize], windows: &[(f64, f64)]) -> Result<Vec<f64>, String> {
     let (cell_body, _) = sim.bodies_of_cells_and_nodes().ok_or("layer heights need named PFEM bodies")?;
     let mesh = &sim.model.mesh;
     bodies
@@ -194,7 +226,28 @@ pub fn window_areas(sim: &Simulation, bodies: &[usize], windows: &[(f64, f64)]) 
         .zip(windows)
         .map(|(&body, &(from, to))| {
             let cells = (0..mesh.n_cells()).filter(|&c| cell_body[c] == body);
-            super::strip_area::strip_area(mesh, cells, from, to)
+            if mesh.dim == 3 {
+                super::slab_volume::slab_volume(mesh, cells, from, to)
+            } else {
+                super::strip_area::strip_area(mesh, cells, from, to)
+            }
         })
+        .collect()
+}
+
+/// The cross-sections of every layer at the planes of its window (3D; module
+/// [`sections`](super::sections)), `symmetry` the half model's plane `y_s`.
+pub fn layer_sections(
+    sim: &Simulation,
+    bodies: &[usize],
+    windows: &[(f64, f64)],
+    symmetry: Option<f64>,
+) -> Result<Vec<super::sections::LayerSections>, String> {
+    let (cell_body, _) = sim.bodies_of_cells_and_nodes().ok_or("layer sections need named PFEM bodies")?;
+    let mesh = &sim.model.mesh;
+    bodies
+        .iter()
+        .zip(windows)
+        .map(|(&body, &window)| super::sections::layer_sections(mesh, |c| cell_body[c] == body, window, symmetry))
         .collect()
 }

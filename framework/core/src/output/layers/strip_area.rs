@@ -72,7 +72,7 @@ pub fn triangle_strip_area(tri: [Point; 3], from: f64, to: f64) -> f64 {
 
 /// `A(strip)` of the cells `cells` of the 2D mesh `mesh` at its current node positions
 /// (positively oriented cells give a positive area). An error for a 3D mesh: the strip of a 3D
-/// layer is a slab, whose volume per length needs the tetrahedra clipped (not built).
+/// layer is a slab, [`slab_volume`](super::slab_volume::slab_volume).
 pub fn strip_area(mesh: &Mesh, cells: impl IntoIterator<Item = usize>, from: f64, to: f64) -> Result<f64, String> {
     if mesh.dim != 2 {
         return Err(format!(
