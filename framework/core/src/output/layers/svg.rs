@@ -4,7 +4,8 @@
 //!
 //! Every instant `n` is one colour: the outline segments `(y, z)` of layers `1 … n` at the middle
 //! plane of each layer's window ([`LayerSections::middle`](super::sections::LayerSections::middle)),
-//! in the half model with their mirror image `y → 2 y_s − y` dashed (the full print's section).
+//! in the half model with their mirror image `y → 2 y_s − y` dashed (the full print's section)
+//! and without the segments on the symmetry plane (the cut face, inside the full print's section).
 //! The axes are in mm with equal scales: a point maps to the pixel
 //! `(X, Y) = (m + s (y − y_min), H − m − s (z − z_min))`, `s = min((W − 2m)/(y_max − y_min),
 //! (H − 2m)/(z_max − z_min))`, over the bounding box of every segment drawn.
@@ -15,6 +16,11 @@ use std::fmt::Write;
 const WIDTH: f64 = 720.0;
 const HEIGHT: f64 = 480.0;
 const MARGIN: f64 = 60.0;
+
+/// Distance from the symmetry plane, as a fraction of the picture's `y` range, within which an
+/// outline segment lies on it and is left out: 1e-4 of the range is a fifteenth of a pixel
+/// (600 px across), so a segment that close would be drawn on the plane's line anyway.
+const ON_SYMMETRY: f64 = 1e-4;
 
 /// Colours of the instants, in order (repeated past the sixth).
 const COLOURS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"];
@@ -87,6 +93,8 @@ pub fn sections_svg(instants: &[FigureInstant], symmetry: Option<f64>) -> String
         ([y[0].min(p[0]), y[1].max(p[0])], [z[0].min(p[1]), z[1].max(p[1])])
     });
     let frame = Frame::new(y, z);
+    let on_plane =
+        |s: &Segment| symmetry.is_some_and(|y_s| s.iter().all(|p| (p[0] - y_s).abs() <= ON_SYMMETRY * (y[1] - y[0])));
     // Axes with ticks in mm.
     let (left, bottom) = frame.px([y[0], z[0]]);
     let (right, top) = frame.px([y[1], z[1]]);
@@ -135,9 +143,10 @@ pub fn sections_svg(instants: &[FigureInstant], symmetry: Option<f64>) -> String
     );
     for (k, i) in instants.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
-        out.push_str(&path(&frame, &i.segments, colour, false));
+        let drawn: Vec<Segment> = i.segments.iter().filter(|s| !on_plane(s)).copied().collect();
+        out.push_str(&path(&frame, &drawn, colour, false));
         if symmetry.is_some() {
-            let mirrored: Vec<Segment> = i.segments.iter().map(mirror).collect();
+            let mirrored: Vec<Segment> = drawn.iter().map(mirror).collect();
             out.push_str(&path(&frame, &mirrored, colour, true));
         }
         let ly = 20.0 + 16.0 * k as f64;
@@ -185,7 +194,10 @@ mod tests {
     /// and one dashed path per instant, in its colour, and a legend entry each.
     #[test]
     fn outlines_map_to_pixels_with_equal_scales() {
-        let square = |h: f64| vec![[[0.0, 0.0], [0.01, 0.0]], [[0.01, 0.0], [0.01, h]], [[0.01, h], [0.0, h]]];
+        // The last segment lies on the symmetry plane y = 0: left out of the figure.
+        let square = |h: f64| {
+            vec![[[0.0, 0.0], [0.01, 0.0]], [[0.01, 0.0], [0.01, h]], [[0.01, h], [0.0, h]], [[0.0, h], [0.0, 0.0]]]
+        };
         let instants =
             [FigureInstant { layers: 1, segments: square(0.01) }, FigureInstant { layers: 2, segments: square(0.02) }];
         let svg = sections_svg(&instants, Some(0.0));
@@ -197,6 +209,10 @@ mod tests {
         // The mirror of (0.01, 0.02) is (−0.01, 0.02): the left edge, x = 60.
         assert!(second.iter().any(|&(x, y)| (x - 60.0).abs() < 0.01 && (y - 60.0).abs() < 0.01), "{second:?}");
         assert!(second.iter().all(|&(x, y)| (0.0..=WIDTH).contains(&x) && (0.0..=HEIGHT).contains(&y)));
+        // Three segments per path drawn (solid and mirrored): six points each, none on y = 0 only.
+        assert_eq!(second.len(), 2 * 2 * 3, "{second:?}");
+        let axis_x = 60.0 + 18000.0 * 0.01;
+        assert!(!second.windows(2).step_by(2).any(|w| w[0].0 == axis_x && w[1].0 == axis_x), "a segment on the plane");
         let whole = sections_svg(&instants[..1], None);
         assert_eq!(whole.matches("stroke-dasharray").count(), 0, "no mirror in the whole model");
     }
