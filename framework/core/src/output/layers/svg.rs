@@ -5,7 +5,10 @@
 //! Every instant `n` is one colour: the outline segments `(y, z)` of layers `1 … n` at the middle
 //! plane of each layer's window ([`LayerSections::middle`](super::sections::LayerSections::middle)),
 //! in the half model with their mirror image `y → 2 y_s − y` dashed (the full print's section)
-//! and without the segments on the symmetry plane (the cut face, inside the full print's section).
+//! and without the segments of the cut face on the symmetry plane (inside the full print's
+//! section): those within [`ON_SYMMETRY`] of the plane at both ends and steeper than 45°. The
+//! contact with the plane is unilateral, so the face's nodes may stand off it by a fraction of a
+//! millimetre (a 3D run of two layers: 0.15 mm); `section_<n>.csv` keeps every segment.
 //! The axes are in mm with equal scales: a point maps to the pixel
 //! `(X, Y) = (m + s (y − y_min), H − m − s (z − z_min))`, `s = min((W − 2m)/(y_max − y_min),
 //! (H − 2m)/(z_max − z_min))`, over the bounding box of every segment drawn.
@@ -17,10 +20,12 @@ const WIDTH: f64 = 720.0;
 const HEIGHT: f64 = 480.0;
 const MARGIN: f64 = 60.0;
 
-/// Distance from the symmetry plane, as a fraction of the picture's `y` range, within which an
-/// outline segment lies on it and is left out: 1e-4 of the range is a fifteenth of a pixel
-/// (600 px across), so a segment that close would be drawn on the plane's line anyway.
-const ON_SYMMETRY: f64 = 1e-4;
+/// Distance from the symmetry plane, as a fraction of the picture's `y` range, within which a
+/// steep outline segment is taken for the cut face and left out: 1 % of the range is 6 px (600 px
+/// across), several times the stand-off of the face's nodes seen in a run (0.15 mm of 50 mm,
+/// 0.3 %), and a steep segment that close to the plane is drawn against its mirror image (a
+/// gap of at most 12 px in the full section, where the face is).
+const ON_SYMMETRY: f64 = 1e-2;
 
 /// Colours of the instants, in order (repeated past the sixth).
 const COLOURS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"];
@@ -93,8 +98,10 @@ pub fn sections_svg(instants: &[FigureInstant], symmetry: Option<f64>) -> String
         ([y[0].min(p[0]), y[1].max(p[0])], [z[0].min(p[1]), z[1].max(p[1])])
     });
     let frame = Frame::new(y, z);
-    let on_plane =
-        |s: &Segment| symmetry.is_some_and(|y_s| s.iter().all(|p| (p[0] - y_s).abs() <= ON_SYMMETRY * (y[1] - y[0])));
+    let on_plane = |s: &Segment| {
+        let steep = (s[1][1] - s[0][1]).abs() > (s[1][0] - s[0][0]).abs();
+        steep && symmetry.is_some_and(|y_s| s.iter().all(|p| (p[0] - y_s).abs() <= ON_SYMMETRY * (y[1] - y[0])))
+    };
     // Axes with ticks in mm.
     let (left, bottom) = frame.px([y[0], z[0]]);
     let (right, top) = frame.px([y[1], z[1]]);
@@ -194,9 +201,10 @@ mod tests {
     /// and one dashed path per instant, in its colour, and a legend entry each.
     #[test]
     fn outlines_map_to_pixels_with_equal_scales() {
-        // The last segment lies on the symmetry plane y = 0: left out of the figure.
+        // The last segment is the cut face on the symmetry plane y = 0 (standing off it by up to
+        // 1e-5 m, 0.05 % of the 0.02 m range, within ON_SYMMETRY): left out of the figure.
         let square = |h: f64| {
-            vec![[[0.0, 0.0], [0.01, 0.0]], [[0.01, 0.0], [0.01, h]], [[0.01, h], [0.0, h]], [[0.0, h], [0.0, 0.0]]]
+            vec![[[0.0, 0.0], [0.01, 0.0]], [[0.01, 0.0], [0.01, h]], [[0.01, h], [0.0, h]], [[1e-5, h], [0.0, 0.0]]]
         };
         let instants =
             [FigureInstant { layers: 1, segments: square(0.01) }, FigureInstant { layers: 2, segments: square(0.02) }];
