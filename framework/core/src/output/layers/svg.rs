@@ -7,8 +7,10 @@
 //! in the half model with their mirror image `y → 2 y_s − y` dashed (the full print's section)
 //! and without the segments of the cut face on the symmetry plane (inside the full print's
 //! section): those within [`ON_SYMMETRY`] of the plane at both ends and steeper than 45°. The
-//! contact with the plane is unilateral, so the face's nodes may stand off it by a fraction of a
-//! millimetre (a 3D run of two layers: 0.15 mm); `section_<n>.csv` keeps every segment.
+//! contact with the plane is unilateral, so the material may stand off it (a two-layer run of the
+//! half model, 4 cells across the nozzle: 0.15 mm to 2.5 mm at the planes of its windows); a face
+//! farther off than [`ON_SYMMETRY`] is drawn, the figure then shows the gap at the centre.
+//! `section_<n>.csv` keeps every segment.
 //! The axes are in mm with equal scales: a point maps to the pixel
 //! `(X, Y) = (m + s (y − y_min), H − m − s (z − z_min))`, `s = min((W − 2m)/(y_max − y_min),
 //! (H − 2m)/(z_max − z_min))`, over the bounding box of every segment drawn.
@@ -22,9 +24,8 @@ const MARGIN: f64 = 60.0;
 
 /// Distance from the symmetry plane, as a fraction of the picture's `y` range, within which a
 /// steep outline segment is taken for the cut face and left out: 1 % of the range is 6 px (600 px
-/// across), several times the stand-off of the face's nodes seen in a run (0.15 mm of 50 mm,
-/// 0.3 %), and a steep segment that close to the plane is drawn against its mirror image (a
-/// gap of at most 12 px in the full section, where the face is).
+/// across), so what is left out would be drawn within 12 px of its own mirror image, and a
+/// material standing off the plane by more (a gap in the full print's section) stays visible.
 const ON_SYMMETRY: f64 = 1e-2;
 
 /// Colours of the instants, in order (repeated past the sixth).
