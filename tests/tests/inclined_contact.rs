@@ -17,6 +17,8 @@
 //! 4. **A column in a frictionless tube** (3D, quasi-static, a cylinder with `inner_radius`): the
 //!    bed carries the whole weight, and the interior pressure is that of uniaxial strain (the
 //!    lateral earth pressure at rest).
+//! 5. **A symmetry plane** holds the material that pulls away from it (bilateral), where a
+//!    frictionless plane releases it.
 
 use nalgebra::{Rotation3, Vector3};
 use std::sync::Arc;
@@ -349,4 +351,68 @@ dt = 1.0
     let weight = centre_of_mass(&sim).0 * G_ACC;
     assert!((sim.obstacle_forces()[0].y / weight - 1.0).abs() < 1e-9, "bed force {:?}", sim.obstacle_forces()[0]);
     assert_eq!(sim.obstacle_contact_counts()[1], 0);
+}
+
+/// Test 5: a **symmetry plane** (`ContactKind::Symmetry`) is bilateral. The half `0 ≤ x ≤ a` of
+/// a block stretched by a body force `ρ g` pointing away from its mirror plane (the whole block
+/// `−a ≤ x ≤ a` under `±ρ g` pulled apart from the middle, quasi-static), with `ν = 0` (`K = 2G/3`)
+/// and the bottom `y = 0` a symmetry plane too: uniaxial stress `σ_xx = ρ g (a − x)`, tension, so
+/// the mirror plane pulls the material with the whole body force, `−ρ g a b` per unit depth, and
+/// `u_x(x) = ρ g (a x − x²/2)/E`, `E = 2G`: the free end moves `ρ g a²/(2E)`, to the mixed
+/// element's discretization error (measured 2.0e-3 on 8 × 4 cells, 6.8e-4 on 16 × 8; bound 5e-3)
+/// and the finite strain `ε ≈ ρ g a / E` = 2.5e-4. The plane's force is the whole body force to
+/// Newton's tolerance (equilibrium; bound 1e-6). In the frame turned by 30° (the planes then are
+/// affine rows) the same holds. A
+/// frictionless plane releases the material it pulls after the first step (`λ < 0`): the half
+/// model would separate from its mirror plane.
+#[test]
+fn a_symmetry_plane_holds_the_material_that_pulls_away() {
+    let (a, b, g) = (1.0, 0.5, 9.81);
+    let shear = 4.0e7;
+    let e = 2.0 * shear;
+    for phi in [0.0f64, 30f64.to_radians()] {
+        let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), phi);
+        let half = |kind: ContactKind| {
+            let mut mesh = rectangle_mesh([0.0, 0.0], [a, b], [8, 4]);
+            mesh.nodes.iter_mut().for_each(|x| *x = turn * *x);
+            let mut model = Model::new(mesh, elastic(2.0 * shear / 3.0, shear, RHO));
+            model.gravity = Some(turn * Vector3::new(g, 0.0, 0.0));
+            model.process.obstacles.push(plane("mirror", Vector3::zeros(), turn * Vector3::x(), kind));
+            model.process.obstacles.push(plane("bottom", Vector3::zeros(), turn * Vector3::y(), ContactKind::Symmetry));
+            quasi_static(model)
+        };
+        let mut sim = half(ContactKind::Symmetry);
+        for step in 0..2 {
+            sim.advance(0.5).unwrap_or_else(|err| panic!("φ = {phi}, step {step}: {err}"));
+        }
+        let force = turn.inverse() * sim.obstacle_forces()[0];
+        let pull = -RHO * g * a * b;
+        let end = ((0..sim.model.mesh.n_nodes()).filter(|&n| (turn.inverse() * sim.initial_positions[n]).x > a - 1e-9))
+            .map(|n| (turn.inverse() * (sim.model.mesh.nodes[n] - sim.initial_positions[n])).x)
+            .fold(0.0f64, f64::max);
+        let exact = RHO * g * a * a / (2.0 * e);
+        eprintln!(
+            "φ = {:.0}°: mirror plane force {:.2} N/m (−ρ g a b = {pull:.2}), contacts {}, free end {end:.5e} m \
+             (closed form {exact:.5e})",
+            phi.to_degrees(),
+            force.x,
+            sim.obstacle_contact_counts()[0]
+        );
+        assert_eq!(sim.obstacle_contact_counts()[0], 5, "φ = {phi}: the 5 nodes of the mirror plane stay on it");
+        assert!((force.x / pull - 1.0).abs() < 1e-6, "φ = {phi}: the plane pulls with {} N/m", force.x);
+        assert!((end / exact - 1.0).abs() < 5e-3, "φ = {phi}: the free end moved {end} m, closed form {exact} m");
+        let mut free = half(ContactKind::Frictionless);
+        free.advance(0.5).expect("the first step holds on the plane");
+        let second = free.advance(0.5);
+        eprintln!(
+            "φ = {:.0}°, frictionless mirror: second step {}, contacts {}",
+            phi.to_degrees(),
+            if second.is_ok() { "converged" } else { "failed" },
+            free.obstacle_contact_counts()[0]
+        );
+        assert!(
+            second.is_err() || free.obstacle_contact_counts()[0] == 0,
+            "φ = {phi}: a frictionless plane releases the material it pulls"
+        );
+    }
 }

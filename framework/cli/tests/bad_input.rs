@@ -128,7 +128,7 @@ const CASES: &[Case] = &[
         "scene_obstacle_contact_word.toml",
         "scene_obstacle_contact_word.toml",
         "`obstacles[0].contact`",
-        "allowed are frictionless, sticking",
+        "allowed are frictionless, sticking, symmetry",
     ),
     // A nozzle while the inlet effect is off.
     scene(

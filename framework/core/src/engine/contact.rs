@@ -375,7 +375,8 @@ impl Simulation {
     /// over the step and zero acceleration (every component of a sticking contact; along the
     /// normals of frictionless ones, `v ← v + Nᵀ (N Nᵀ)⁻¹ (N v_o − N v)`, `a ← a − Nᵀ (N Nᵀ)⁻¹ N a`),
     /// records the force every obstacle exerts on the material and its number of contact nodes,
-    /// then releases the contacts the obstacle no longer pushes (`λ < 0`: the material pulls away).
+    /// then releases the contacts the obstacle no longer pushes (`λ < 0`: the material pulls away;
+    /// never on a `symmetry` face, which is bilateral).
     ///
     /// The kinematics: the integrator's correction of a prescribed dof is the Newmark update of
     /// its increment, which for a node held still (`Δu = 0`) is `v_{n+1} = (1 − γ/β) v_n + …`,
@@ -434,7 +435,8 @@ impl Simulation {
                 for (&i, l) in used.iter().zip(&lambda) {
                     let c = &self.contact.nodes[i];
                     forces[c.obstacle] += c.normal * *l;
-                    pulled[i] = *l < 0.0;
+                    let bilateral = self.model.process.obstacles[c.obstacle].contact == ContactKind::Symmetry;
+                    pulled[i] = *l < 0.0 && !bilateral;
                 }
             }
             contacts.iter().for_each(|&i| counts[self.contact.nodes[i].obstacle] += 1);

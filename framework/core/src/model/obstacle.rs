@@ -246,17 +246,21 @@ pub enum ContactKind {
     Frictionless,
     /// No slip: a touching node moves with the obstacle in every direction.
     Sticking,
+    /// A symmetry plane: frictionless, and bilateral: a node on the face stays on it whatever
+    /// the sign of the reaction (the mirror half pulls as well as pushes).
+    Symmetry,
 }
 
 impl ContactKind {
     /// Scene words, in the order of the variants.
-    pub const WORDS: &'static [&'static str] = &["frictionless", "sticking"];
+    pub const WORDS: &'static [&'static str] = &["frictionless", "sticking", "symmetry"];
 
     /// The kind named by a scene word.
     pub fn from_word(word: &str) -> Option<Self> {
         match word {
             "frictionless" => Some(Self::Frictionless),
             "sticking" => Some(Self::Sticking),
+            "symmetry" => Some(Self::Symmetry),
             _ => None,
         }
     }

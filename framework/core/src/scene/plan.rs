@@ -120,6 +120,7 @@ pub fn plan(built: &BuiltScene) -> String {
                 let kind = match o.contact {
                     crate::model::ContactKind::Frictionless => "frictionless",
                     crate::model::ContactKind::Sticking => "sticking",
+                    crate::model::ContactKind::Symmetry => "symmetry",
                 };
                 let shape = match o.shape {
                     crate::model::Shape::Box { .. } => "box",

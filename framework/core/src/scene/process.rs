@@ -261,6 +261,13 @@ pub(crate) fn build_process(
         ));
     }
     let walls = contact_kind(&spec.walls, "nozzle.walls")?;
+    if walls == ContactKind::Symmetry {
+        return Err(
+            "`nozzle.walls` = \"symmetry\": the nozzle's walls are \"frictionless\" or \"sticking\" (a symmetry \
+             plane is `nozzle.symmetry` or an obstacle's `contact`)"
+                .into(),
+        );
+    }
     let tube = Tube { origin, diameter: d, wall, height: wall_height, contact: walls };
     let round = if dim == 3 { Some(RoundNozzle::new(spec, tube, &motion)?) } else { None };
     let layer_width = match &round {

@@ -10,7 +10,8 @@
 //!
 //! **Half model** (`nozzle.symmetry = "y"`): the model is the half `y ≥ y_o` of a print whose
 //! path stays in the plane `y = y_o` through the nozzle axis (e.g. a straight path, along +x); the
-//! plane is the fixed frictionless obstacle `symmetry_plane` (a `plane` with normal `+y`), the
+//! plane is the fixed obstacle `symmetry_plane` (a `plane` with normal `+y`, contact `symmetry`:
+//! frictionless and bilateral, a node on it stays on it), the
 //! inlet is the half disk, `A` half of the disk's area, and `Q` is the half model's rate (the
 //! rate that follows the nozzle is `k_Q v h d/2`; a rate script gives it itself).
 
@@ -81,7 +82,7 @@ impl RoundNozzle {
             obstacles.push(RigidObstacle {
                 name: "symmetry_plane".into(),
                 shape: Shape::HalfSpace { point: tube.origin, normal: Vector3::y() },
-                contact: ContactKind::Frictionless,
+                contact: ContactKind::Symmetry,
                 motion: None,
             });
         }

@@ -208,7 +208,8 @@ pub struct ObstacleSpec {
     /// Cylinder: inner radius, m (default 0: solid; > 0: a tube whose bore the material fills,
     /// e.g. a round nozzle open at both ends).
     pub inner_radius: Option<f64>,
-    /// `"frictionless"` (default) or `"sticking"` (no slip).
+    /// `"frictionless"` (default), `"sticking"` (no slip) or `"symmetry"` (frictionless and
+    /// bilateral: a symmetry plane).
     #[serde(default = "frictionless")]
     pub contact: String,
     /// Whether it moves with the nozzle (`[nozzle]` path; default false: fixed).
