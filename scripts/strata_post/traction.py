@@ -4,8 +4,9 @@ bed) against the distance to the nozzle, from `RUN_DIR/layers/traction_<pair>.cs
 A layered print (`[nozzle.layer_bodies]`, docs/output.md `layers/`) writes one file per pair:
 pair 0 is layer 1 on the bed, pair k layer k+1 on layer k. Columns: `distance_m` (x − x_nozzle,
 m), `mean_traction_pa` (the vertical traction averaged over the steps while the upper layer is
-printed, compression < 0), `contact_length_m`, `samples`. A run that is not a layered print has
-no `layers/` folder, and the command stops with an error naming it.
+printed, compression < 0), `contact_length_m` (2D; `contact_area_m2` in 3D), `samples`. A run
+that is not a layered print has no `layers/` folder, and the command stops with an error naming
+it.
 """
 
 from __future__ import annotations

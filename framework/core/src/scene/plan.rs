@@ -87,8 +87,8 @@ pub fn plan(built: &BuiltScene) -> String {
         if let Some(plan) = &inlet.layers {
             let times: Vec<String> = plan.changes.iter().map(|t| format!("{t}")).collect();
             line(format!(
-                "start a layer at t = {} s: cut the layer left flat along the outlet, fill the slot with the next \
-                 layer's body (layer_2 … layer_{})",
+                "start a layer at t = {} s: cut the layer left flat along the outlet, fill the nozzle with the \
+                 next layer's body (layer_2 … layer_{})",
                 times.join(", "),
                 plan.blocks.len()
             ));
