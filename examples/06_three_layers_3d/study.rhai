@@ -19,12 +19,13 @@ let families = #{
 };
 
 // The scene keys of one print: the half cylinder of material between the outlet (at the standoff
-// h) and the inlet disk 2 cm above it, rings of about 1 cm (at least one: d = 2 cm has one ring
-// of 1 cm); Δt ∝ 1/v as in the paper (0.01 s at 5 cm/s); three layers of 0.2 m with the gap
-// before the second and the third.
+// h) and the inlet disk 2 cm above it, rings of about 1 cm and at least two (d = 2 cm: two rings
+// of 5 mm; with one ring, three triangles across the half disk, the strand inverted its cells at
+// 1 s); Δt ∝ 1/v as in the paper (0.01 s at 5 cm/s); three layers of 0.2 m with the gap before
+// the second and the third.
 fn layers3(d, h, kq, v, gap) {
     let rings = (d / 2.0 / 0.01).round().to_int();
-    if rings < 1 { rings = 1; }
+    if rings < 2 { rings = 2; }
     let spacing = d / 2.0 / rings;
     #{
         "mesh.origin": [0.0, 0.0, h],

@@ -133,13 +133,16 @@ fn two_layers_balance_their_weight_and_mass_and_start_in_the_nozzle() {
     let total: f64 = at(rows, END).2.iter().sum();
     eprintln!("remeshing changed the stress-free volume by {remeshing:.3e} m³ ({:+.2} %)", 100.0 * remeshing / total);
     assert!(remeshing.abs() <= REMESHING_SHARE * total, "remeshing {remeshing:e} of {total:e}");
-    // The cut takes from layer 1 at most the material inside the bore above the outlet (the
-    // fill's volume `A H`, with the nozzle's lip cells) and layer 1 keeps its mass afterwards up
-    // to what the remeshes change in it (the layer below is remeshed at every step too).
+    // The cut takes from layer 1 only material inside the bore above the outlet: cells with every
+    // node in the half cylinder `r ≤ R + δ` between the outlet and the inlet level (convex, so the
+    // cells lie in it), at most `π (R + δ)² H / 2` (`δ` the contact's penetration tolerance,
+    // 1e-3 of the mean cell size ≈ 1e-5 m, taken as 1e-4 m); and layer 1 keeps its mass afterwards
+    // up to what the remeshes change in it (the layer below is remeshed at every step too).
     let (before, after, end) = (at(rows, CHANGE - 1e-6).2[0], at(rows, CHANGE + 0.03).2[0], at(rows, END).2[0]);
     let cut = before - after;
     eprintln!("layer 1: {before:.5e} before the change, {after:.5e} after its cut, {end:.5e} at the end");
-    assert!(cut >= 0.0 && cut <= 1.5 * DISK_AREA * INLET_HEIGHT, "the cut took {cut:e} m³");
+    let bore = std::f64::consts::PI * (0.02f64 + 1e-4).powi(2) * INLET_HEIGHT / 2.0;
+    assert!((0.0..=bore).contains(&cut), "the cut took {cut:e} m³ of the bore's {bore:e}");
     assert!((end / after - 1.0).abs() < REMESHING_SHARE, "layer 1 changed by {:e} after its cut", end / after - 1.0);
     // Layer 2 starts in the bore at its start, x = 0, 2 cm higher: every centroid of its first
     // cells within the bore r ≤ d/2 and between the new outlet z = 2h and the inlet level.
