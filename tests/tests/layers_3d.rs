@@ -49,6 +49,9 @@ const ENTRY_COMPRESSION: f64 = 0.02;
 #[derive(Default)]
 struct Record {
     rows: Vec<(f64, f64, Vec<f64>, f64)>,
+    /// Per step: the volume extruded that is not yet cells, `A · (level − z_disk)` (the inlet
+    /// disk's distance below the inlet level times its area), m³.
+    partial_disk: Vec<f64>,
     /// The cells of the new layer right after it started: their centroids.
     new_layer: Vec<Vector3<f64>>,
     layers_started: usize,
@@ -62,6 +65,11 @@ impl Observer for Record {
         let inlet = sim.inlet_force();
         let remeshing = sim.measure_balance.remeshing_mass;
         self.rows.push((sim.time, (obstacles.z + inlet.z) / weight, masses, remeshing));
+        let nozzle = sim.model.process.inlet.as_ref().expect("an inlet");
+        let level = nozzle.motion.position_before(sim.time)?.z + INLET_HEIGHT;
+        let disk = &sim.model.mesh.node_sets[&nozzle.set];
+        let z_disk = disk.iter().map(|&n| sim.model.mesh.nodes[n].z).sum::<f64>() / disk.len() as f64;
+        self.partial_disk.push(DISK_AREA * (level - z_disk));
         if sim.counters.layers_started > self.layers_started {
             self.layers_started = sim.counters.layers_started;
             let mesh = &sim.model.mesh;
@@ -113,18 +121,21 @@ fn two_layers_balance_their_weight_and_mass_and_start_in_the_nozzle() {
         assert!((ratio - 1.0).abs() < 1e-6, "t = {t}: (obstacles + inlet)_z / W = {ratio}, masses {masses:?}");
     }
     // Mass of every layer when the nozzle leaves it, against its fill (the initial half cylinder
-    // for layer 1, the fill of the bore for layer 2: `A H` each) plus `∫ Q dt` over its span.
-    // They differ by the disk layer not yet made into cells (less than `A s`), the entry
-    // compression and the remeshes' share (bounded below; the global remeshing change is
-    // asserted within it too).
+    // for layer 1, the fill of the bore for layer 2: `A H` each) plus `∫ Q dt` over its span, less
+    // what was extruded but is not yet cells (the inlet disk's distance below the inlet level times
+    // `A`, between 0 and `A s`). They differ by the entry compression and the remeshes' share
+    // (bounded above; the global remeshing change is asserted within it too).
     let spans = [(0.0, CHANGE), (CHANGE, END)];
     let remeshing = at(rows, END).3;
     for (k, &(from, to)) in spans.iter().enumerate() {
-        let mass = at(rows, to - 1e-6).2[k];
-        let expected = DISK_AREA * INLET_HEIGHT + RATE * (to - from);
-        let budget = DISK_AREA * SPACING + (ENTRY_COMPRESSION + REMESHING_SHARE) * expected;
+        let step = rows.iter().rposition(|r| r.0 <= to - 1e-6 + 1e-9).expect("a step before the end of the layer");
+        let (mass, partial) = (rows[step].2[k], record.partial_disk[step]);
+        assert!((-1e-9..=DISK_AREA * SPACING * (1.0 + 1e-9)).contains(&partial), "the disk is {partial:e} m³ below");
+        let expected = DISK_AREA * INLET_HEIGHT + RATE * (to - from) - partial;
+        let budget = (ENTRY_COMPRESSION + REMESHING_SHARE) * expected;
         eprintln!(
-            "layer {}: Σ V/J = {mass:.5e} m³, fill + ∫Q dt = {expected:.5e} m³ ({:+.2} %), budget ±{budget:.2e}",
+            "layer {}: Σ V/J = {mass:.5e} m³, fill + ∫Q dt − A·gap = {expected:.5e} m³ ({:+.2} %; A·gap = {partial:.2e}), \
+             budget ±{budget:.2e}",
             k + 1,
             100.0 * (mass / expected - 1.0)
         );
