@@ -299,6 +299,18 @@ pub fn volume_state_mismatch(sim: &Simulation, bulk_modulus: f64) -> (f64, f64) 
     })
 }
 
+/// The vertical force balance of a print at its last accepted step, `(Σ obstacles + inlet)_up /
+/// W` with the weight `W = ρ g Σ V/J` of every body (`up` = y in 2D, z in 3D): 1 when the bed, the
+/// nozzle and the inlet carry all the layers (quasi-static). Returns it with the bodies'
+/// stress-free measures `Σ V/J`.
+pub fn vertical_balance(sim: &Simulation, density: f64, gravity: f64) -> (f64, Vec<f64>) {
+    let masses = sim.body_stress_free_measures();
+    let weight = density * gravity * masses.iter().sum::<f64>();
+    let obstacles: Vector3<f64> = sim.obstacle_forces().iter().sum();
+    let up = sim.dim() - 1;
+    ((obstacles[up] + sim.inlet_force()[up]) / weight, masses)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

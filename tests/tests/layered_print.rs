@@ -6,7 +6,6 @@
 //! cut or created twice), the mass of a layer once left (a remesh or cut that eats the layer
 //! below), and the sign of the substrate's deformation.
 
-use nalgebra::Vector3;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
 use strata_tests::scene_simulation;
 
@@ -48,11 +47,8 @@ struct Record {
 
 impl Observer for Record {
     fn step_done(&mut self, sim: &Simulation, _: &StepReport) -> Result<(), String> {
-        let masses = sim.body_stress_free_measures();
-        let weight = DENSITY * GRAVITY * masses.iter().sum::<f64>();
-        let obstacles: Vector3<f64> = sim.obstacle_forces().iter().sum();
-        let inlet = sim.inlet_force();
-        self.rows.push((sim.time, (obstacles.y + inlet.y) / weight, masses, height(sim, 0, 0.1)));
+        let (balance, masses) = strata_tests::vertical_balance(sim, DENSITY, GRAVITY);
+        self.rows.push((sim.time, balance, masses, height(sim, 0, 0.1)));
         Ok(())
     }
 }

@@ -59,12 +59,8 @@ struct Record {
 
 impl Observer for Record {
     fn step_done(&mut self, sim: &Simulation, _: &StepReport) -> Result<(), String> {
-        let masses = sim.body_stress_free_measures();
-        let weight = DENSITY * GRAVITY * masses.iter().sum::<f64>();
-        let obstacles: Vector3<f64> = sim.obstacle_forces().iter().sum();
-        let inlet = sim.inlet_force();
-        let remeshing = sim.measure_balance.remeshing_mass;
-        self.rows.push((sim.time, (obstacles.z + inlet.z) / weight, masses, remeshing));
+        let (balance, masses) = strata_tests::vertical_balance(sim, DENSITY, GRAVITY);
+        self.rows.push((sim.time, balance, masses, sim.measure_balance.remeshing_mass));
         let nozzle = sim.model.process.inlet.as_ref().expect("an inlet");
         let level = nozzle.motion.position_before(sim.time)?.z + INLET_HEIGHT;
         let disk = &sim.model.mesh.node_sets[&nozzle.set];
