@@ -7,9 +7,9 @@
 //! in the half model with their mirror image `y → 2 y_s − y` dashed (the full print's section)
 //! and without the segments of the cut face on the symmetry plane (inside the full print's
 //! section): those within [`ON_SYMMETRY`] of the plane at both ends and steeper than 45°. The
-//! contact with the plane is unilateral, so the material may stand off it (a two-layer run of the
-//! half model, 4 cells across the nozzle: 0.15 mm to 2.5 mm at the planes of its windows); a face
-//! farther off than [`ON_SYMMETRY`] is drawn, the figure then shows the gap at the centre.
+//! plane's `symmetry` contact is bilateral and keeps the face's nodes on it (with the earlier
+//! unilateral contact a two-layer run stood off it by 0.15 mm to 2.5 mm); a face farther off
+//! than [`ON_SYMMETRY`] is drawn, the figure then shows the gap at the centre.
 //! `section_<n>.csv` keeps every segment.
 //! The axes are in mm with equal scales: a point maps to the pixel
 //! `(X, Y) = (m + s (y − y_min), H − m − s (z − z_min))`, `s = min((W − 2m)/(y_max − y_min),
