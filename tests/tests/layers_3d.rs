@@ -37,7 +37,7 @@ const SPACING: f64 = 0.01;
 /// The bound on the share of the material the remeshes may change: a regression bound, not an
 /// accuracy claim. Most of it is the lip cells removed in the nozzle's wall after every remesh
 /// (engine/remesh_obstacles.rs). Measured: 3.2 % on one 0.12 m strand (tests/tests/inlet_3d.rs),
-/// 3.6 % on example 06 (three 0.2 m layers, Δt = 0.01 s) and 6.6 % on these two 0.08 m layers at
+/// 3.4 % on example 06 (three 0.2 m layers, Δt = 0.01 s) and 6.9 % on these two 0.08 m layers at
 /// Δt = 0.02 s, whose layer starts and ends are a larger part of the material. The entry
 /// compression: new material enters at the inlet's pressure, `|p|/K` ≈ ρ g 4 cm / 65 kPa = 1.2 %
 /// (1.6 % measured on the strand).
@@ -164,8 +164,8 @@ fn two_layers_balance_their_weight_and_mass_and_start_in_the_nozzle() {
 /// `merge_coincident` (the upper layer's surface nodes collocated on the lower surface) impose the
 /// same no-slip interface and differ between its nodes. Each layer's stress-free measure must
 /// agree within what the remeshes of two slightly different shapes may change
-/// ([`REMESHING_SHARE`]; measured 0.3 % and 2.5 %), and the tops of both layers at mid-length on
-/// the symmetry plane within a fifth of the spacing (2 mm; measured 0.25 and 0.17 mm).
+/// ([`REMESHING_SHARE`]; measured 0.07 % and 0.4 %), and the tops of both layers at mid-length on
+/// the symmetry plane within a fifth of the spacing (2 mm; measured 0.7 and 0.07 mm).
 #[test]
 fn tied_and_merged_layers_print_alike_in_3d() {
     let (tied, _) = print(TWO_LAYERS, &[]);
