@@ -37,7 +37,7 @@ const SPACING: f64 = 0.01;
 /// The bound on the share of the material the remeshes may change: a regression bound, not an
 /// accuracy claim. Most of it is the lip cells removed in the nozzle's wall after every remesh
 /// (engine/remesh_obstacles.rs). Measured: 3.2 % on one 0.12 m strand (tests/tests/inlet_3d.rs),
-/// 3.4 % on example 06 (three 0.2 m layers, Δt = 0.01 s) and 6.9 % on these two 0.08 m layers at
+/// 3.9 % on example 06 (three 0.2 m layers, Δt = 0.01 s) and 6.9 % on these two 0.08 m layers at
 /// Δt = 0.02 s, whose layer starts and ends are a larger part of the material. The entry
 /// compression: new material enters at the inlet's pressure, `|p|/K` ≈ ρ g 4 cm / 65 kPa = 1.2 %
 /// (1.6 % measured on the strand).
