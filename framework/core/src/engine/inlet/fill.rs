@@ -49,7 +49,7 @@ pub(crate) fn nozzle_fill(
     if triangles.is_empty() {
         return Err("the inlet disk has no boundary triangles".into());
     }
-    let disk: Vec<usize> = inlet_nodes.to_vec();
+    let disk = inlet_nodes;
     let mut local = vec![usize::MAX; mesh.n_nodes()];
     disk.iter().enumerate().for_each(|(i, &n)| local[n] = i);
     let m = disk.len();

@@ -6,7 +6,7 @@
 
 use crate::engine::{LayerPlan, Simulation};
 use crate::mesh::facet_measure;
-use crate::model::Shape;
+use crate::model::{ContactKind, Shape};
 
 /// Relative tolerance on times: the run lands a step on every layer change up to round-off.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -67,13 +67,15 @@ pub fn bed(sim: &Simulation) -> Option<(usize, f64, (f64, f64))> {
 }
 
 /// The symmetry plane of a 3D half model (`nozzle.symmetry = "y"`, the material at `y ≥ y_s`):
-/// `y_s` of a fixed half-space obstacle whose outward normal (into the material) is `+e_y`
-/// (the frictionless `symmetry_plane` of scene/round_nozzle.rs); `None` in 2D or for a whole model.
+/// `y_s` of a fixed half-space obstacle with the `symmetry` contact whose outward normal (into the
+/// material) is `+e_y` (the `symmetry_plane` of scene/round_nozzle.rs; a frictionless wall of the
+/// same orientation is not a symmetry plane); `None` in 2D or for a whole model.
 pub fn symmetry_plane(sim: &Simulation) -> Option<f64> {
     if sim.dim() != 3 {
         return None;
     }
-    sim.model.process.obstacles.iter().filter(|o| o.motion.is_none()).find_map(|o| match o.shape {
+    let mirrors = |o: &&crate::model::RigidObstacle| o.motion.is_none() && o.contact == ContactKind::Symmetry;
+    sim.model.process.obstacles.iter().filter(mirrors).find_map(|o| match o.shape {
         Shape::HalfSpace { point, normal } if (normal - nalgebra::Vector3::y()).norm() <= SYMMETRY_NORMAL => {
             Some(point.y)
         }
