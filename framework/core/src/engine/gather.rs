@@ -38,18 +38,19 @@ pub(crate) struct MatrixGather {
 impl MatrixGather {
     /// Sorts `contributions` (given in the order of the sequential scatter: ascending point, and
     /// within a point in the order its entries are added) by value position, stably, for `nnz`
-    /// values.
-    pub fn new(nnz: usize, contributions: &[Contribution]) -> Self {
+    /// values: a counting sort, two passes over the contributions.
+    pub fn new(nnz: usize, contributions: impl Iterator<Item = Contribution> + Clone) -> Self {
         let mut offsets = vec![0; nnz + 1];
-        for c in contributions {
+        let (mut n, mut weighted) = (0, false);
+        for c in contributions.clone() {
             offsets[c.position as usize + 1] += 1;
+            n += 1;
+            weighted |= c.weight != 1.0;
         }
         for p in 0..nnz {
             offsets[p + 1] += offsets[p];
         }
         let mut next = offsets[..nnz].to_vec();
-        let n = contributions.len();
-        let weighted = contributions.iter().any(|c| c.weight != 1.0);
         let (mut points, mut locals) = (vec![0; n], vec![0; n]);
         let mut weights = if weighted { vec![0.0; n] } else { Vec::new() };
         for c in contributions {
@@ -119,7 +120,7 @@ mod tests {
         for e in &contributions {
             expected[e.position as usize] += e.weight * local[e.point as usize * 4 + e.local as usize];
         }
-        let gather = MatrixGather::new(3, &contributions);
+        let gather = MatrixGather::new(3, contributions.iter().copied());
         let mut cursor = Vec::new();
         let mut values = [0.0; 3];
         gather.start(&mut cursor);

@@ -8,7 +8,6 @@
 use super::condensation::Condensation;
 use super::gather::{Contribution, MatrixGather};
 use crate::fem::DofMap;
-use crate::fem::mixed_up::MAX_POINT_DOFS;
 use crate::fem::stress_points::StressPoints;
 use crate::mesh::Mesh;
 use crate::solver::SparsePattern;
@@ -72,22 +71,27 @@ impl LinearSystem {
             .collect();
         let dofs = DofMap::new(mesh.dim, mesh.n_nodes(), &constrained);
         let per = dofs.per_node();
+        let node_equations = dofs.node_equations();
         let local_dofs = |k: usize| points.nodes(k).iter().flat_map(move |&n| (0..per).map(move |c| n * per + c));
-        // The equations of every point's patch, flat (`patch_offsets[k]..patch_offsets[k+1]`).
-        let mut patch_equations = Vec::new();
-        let mut patch_offsets = Vec::with_capacity(points.len() + 1);
-        patch_offsets.push(0);
+        // A point with a tied dof couples its masters' equations (`T̂ᵀ K T̂`), listed flat
+        // (`tied_offsets[j]..tied_offsets[j+1]`); every other point couples its nodes' equations.
+        let has_tied = |k: usize| condensation.is_some_and(|c| local_dofs(k).any(|d| c.masters(d).is_some()));
+        let (mut tied_equations, mut tied_offsets) = (Vec::new(), vec![0]);
+        let mut plain = Vec::with_capacity(points.len());
         for k in 0..points.len() {
-            match condensation {
-                None => patch_equations.extend(local_dofs(k).map(|d| dofs.equation[d])),
+            match condensation.filter(|_| has_tied(k)) {
                 Some(cond) => {
-                    patch_equations.extend(local_dofs(k).flat_map(|d| cond.expand(d, &dofs)).map(|(e, _)| Some(e)))
+                    tied_equations.extend(local_dofs(k).flat_map(|d| cond.expand(d, &dofs)).map(|(e, _)| e));
+                    tied_offsets.push(tied_equations.len());
                 }
+                None => plain.push(k),
             }
-            patch_offsets.push(patch_equations.len());
         }
-        let patches = patch_offsets.windows(2).map(|w| &patch_equations[w[0]..w[1]]);
-        let pattern = SparsePattern::from_cell_equations(dofs.n_equations, patches);
+        let pattern = SparsePattern::from_node_patches(
+            &node_equations,
+            plain.iter().map(|&k| points.nodes(k)),
+            tied_offsets.windows(2).map(|w| &tied_equations[w[0]..w[1]]),
+        );
         assert!(pattern.nnz() < NO_ENTRY as usize, "sparse pattern too large for 32-bit positions");
         assert!(points.len() < u32::MAX as usize, "too many stress points for 32-bit indices");
         let mut map_offsets = Vec::with_capacity(points.len() + 1);
@@ -97,18 +101,26 @@ impl LinearSystem {
             map_offsets.push(map_offsets[k] + n_local * n_local);
         }
         let mut point_map = vec![NO_ENTRY; map_offsets[points.len()]];
-        let mut eqs = Vec::with_capacity(MAX_POINT_DOFS);
         for k in 0..points.len() {
-            eqs.clear();
-            eqs.extend(local_dofs(k).map(|d| dofs.equation[d]));
+            let nodes = points.nodes(k);
+            let n_local = nodes.len() * per;
             let map = &mut point_map[map_offsets[k]..map_offsets[k + 1]];
-            for (l, col) in eqs.iter().enumerate() {
-                let Some(c) = *col else { continue };
+            // A node's free equations are consecutive in every column that holds one of them
+            // (the point couples them all): one search per column and row node.
+            for (l, col) in local_dofs(k).enumerate() {
+                let Some(c) = dofs.equation[col] else { continue };
                 let (start, end) = (pattern.col_ptr[c], pattern.col_ptr[c + 1]);
                 let column = &pattern.row_idx[start..end];
-                for (r, row) in eqs.iter().enumerate() {
-                    if let Some(found) = row.and_then(|r| column.binary_search(&r).ok()) {
-                        map[r * eqs.len() + l] = (start + found) as u32;
+                for (a, &node) in nodes.iter().enumerate() {
+                    let first = node_equations[node];
+                    if first == node_equations[node + 1] {
+                        continue;
+                    }
+                    let at = start + column.binary_search(&first).expect("the point's block is in the pattern");
+                    for comp in 0..per {
+                        if let Some(row) = dofs.equation[node * per + comp] {
+                            map[(a * per + comp) * n_local + l] = (at + row - first) as u32;
+                        }
                     }
                 }
             }
@@ -150,19 +162,25 @@ impl LinearSystem {
     /// (ascending point; within a point its mapped entries, then its tied entries), gathered by
     /// value position.
     fn build_gather(&self) -> MatrixGather {
-        let mut contributions = Vec::with_capacity(self.point_map.len() + self.tied_entries.len());
-        for k in 0..self.map_offsets.len() - 1 {
+        let contributions = (0..self.map_offsets.len() - 1).flat_map(|k| {
             let map = &self.point_map[self.map_offsets[k]..self.map_offsets[k + 1]];
             let point = k as u32;
-            for (local, &position) in map.iter().enumerate().filter(|(_, p)| **p != NO_ENTRY) {
-                contributions.push(Contribution { position, point, local: local as u16, weight: 1.0 });
-            }
-            for e in &self.tied_entries[self.tied_offsets[k]..self.tied_offsets[k + 1]] {
-                let (position, local, weight) = (e.position, e.local as u16, e.weight);
-                contributions.push(Contribution { position, point, local, weight });
-            }
-        }
-        MatrixGather::new(self.values.len(), &contributions)
+            let mapped = map.iter().enumerate().filter(|(_, p)| **p != NO_ENTRY);
+            let mapped = mapped.map(move |(local, &position)| Contribution {
+                position,
+                point,
+                local: local as u16,
+                weight: 1.0,
+            });
+            let tied = self.tied_entries[self.tied_offsets[k]..self.tied_offsets[k + 1]].iter();
+            mapped.chain(tied.map(move |e| Contribution {
+                position: e.position,
+                point,
+                local: e.local as u16,
+                weight: e.weight,
+            }))
+        });
+        MatrixGather::new(self.values.len(), contributions)
     }
 
     fn compute_tied_entries(&mut self, points: &StressPoints, condensation: Option<&Condensation>) {
@@ -170,26 +188,28 @@ impl LinearSystem {
         self.tied_offsets.clear();
         self.tied_offsets.push(0);
         let per = self.dofs.per_node();
+        // Per local dof of a point with a tied dof: whether it is tied, and its condensed
+        // equations with their weights.
+        let mut expansions: Vec<(bool, Vec<(usize, f64)>)> = Vec::new();
         for k in 0..points.len() {
-            if let Some(cond) = condensation {
-                let dofs: Vec<usize> =
-                    points.nodes(k).iter().flat_map(|&n| (0..per).map(move |c| n * per + c)).collect();
-                if dofs.iter().any(|&d| cond.masters(d).is_some()) {
-                    let n_local = dofs.len();
-                    for (r, &dr) in dofs.iter().enumerate() {
-                        for (c, &dc) in dofs.iter().enumerate() {
-                            if cond.masters(dr).is_none() && cond.masters(dc).is_none() {
-                                continue; // in the plain map
-                            }
-                            for (er, wr) in cond.expand(dr, &self.dofs) {
-                                for (ec, wc) in cond.expand(dc, &self.dofs) {
-                                    let position = self.pattern.position(er, ec).expect("expanded pattern") as u32;
-                                    self.tied_entries.push(TiedEntry {
-                                        local: (r * n_local + c) as u32,
-                                        position,
-                                        weight: wr * wc,
-                                    });
-                                }
+            let dofs = || points.nodes(k).iter().flat_map(|&n| (0..per).map(move |c| n * per + c));
+            if let Some(cond) = condensation.filter(|c| dofs().any(|d| c.masters(d).is_some())) {
+                expansions.clear();
+                expansions.extend(dofs().map(|d| (cond.masters(d).is_some(), cond.expand(d, &self.dofs))));
+                let n_local = expansions.len();
+                for (r, (row_tied, rows)) in expansions.iter().enumerate() {
+                    for (c, (col_tied, cols)) in expansions.iter().enumerate() {
+                        if !row_tied && !col_tied {
+                            continue; // in the plain map
+                        }
+                        for &(er, wr) in rows {
+                            for &(ec, wc) in cols {
+                                let position = self.pattern.position(er, ec).expect("expanded pattern") as u32;
+                                self.tied_entries.push(TiedEntry {
+                                    local: (r * n_local + c) as u32,
+                                    position,
+                                    weight: wr * wc,
+                                });
                             }
                         }
                     }

@@ -47,6 +47,19 @@ impl DofMap {
         self.n_nodes * (self.dim + 1)
     }
 
+    /// The equations of node `n` are `first[n]..first[n + 1]` (`n_nodes + 1` entries): the
+    /// numbering goes dof by dof, so a node's equations are consecutive.
+    pub fn node_equations(&self) -> Vec<usize> {
+        let per = self.per_node();
+        let mut first = Vec::with_capacity(self.n_nodes + 1);
+        first.push(0);
+        for node in 0..self.n_nodes {
+            let own = self.equation[node * per..(node + 1) * per].iter().flatten().count();
+            first.push(first[node] + own);
+        }
+        first
+    }
+
     /// Whether global dof `d` is a pressure.
     pub fn is_pressure(&self, d: usize) -> bool {
         d % (self.dim + 1) == self.dim
