@@ -4,6 +4,7 @@
     traction RUN_DIR --out FILE.png
     sections RUN_DIR --out FILE.png
     study STUDY_DIR --out FILE.png [--x PARAM] [--y METRIC ...]
+    study STUDY_DIR --out FILE.png --families FAMILY ... --y METRIC ...
 
 Exit status 0 on success, 2 when the input is missing or invalid (the message names the file,
 the field or the column, and what is available).
@@ -45,6 +46,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--out", type=Path, required=True)
     s.add_argument("--x", help="column on the horizontal axis (default: the first numeric override)")
     s.add_argument("--y", nargs="+", help="columns to plot (default: every numeric metric column)")
+    s.add_argument("--families", nargs="+", help="design charts instead: one column of panels per family column "
+                   "(the family's parameter, NaN outside it), one row per --y")
     return p
 
 
@@ -67,10 +70,14 @@ def main(argv: list[str] | None = None) -> int:
             n = plot_sections(args.run_dir, args.out)
             print(f"{args.out}: {n} cross-sections")
         else:
-            from .study import plot_study
+            from .study import plot_families, plot_study
 
-            cols = plot_study(args.study, args.out, x=args.x, y=args.y)
-            print(f"{args.out}: {', '.join(cols)}")
+            if args.families:
+                n = plot_families(args.study, args.out, args.families, args.y or [])
+                print(f"{args.out}: {len(args.families)} families, {n} runs")
+            else:
+                cols = plot_study(args.study, args.out, x=args.x, y=args.y)
+                print(f"{args.out}: {', '.join(cols)}")
     except (FieldError, RunDirError, ValueError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -96,3 +96,44 @@ def plot_study(study: Path, out: Path, x: str | None = None, y: list[str] | None
     fig.savefig(out, format="png")
     plt.close(fig)
     return y
+
+
+def plot_families(study: Path, out: Path, families: list[str], y: list[str]) -> int:
+    """Writes the design charts of a one-family-at-a-time study to `out` (PNG): one column of
+    panels per family column of `families` (a metric that holds the family's parameter for the
+    runs of that family and the reference, NaN otherwise, like `d_family` of
+    examples/06_three_layers_3d/study.rhai), one row per column of `y`; each panel the completed
+    runs with a finite family value, in parameter order. Runs that failed are listed in the title
+    by label (their metrics are not computed). Returns the number of runs drawn."""
+    overrides, metrics, rows = read_table(study)
+    if not rows:
+        raise ValueError(f"{study}: no completed run to plot")
+    numeric = [c for c in overrides + ["wall_seconds"] + metrics if _numeric(rows, c)]
+    bad = [c for c in families + y if c not in numeric]
+    if bad or not families or not y:
+        raise ValueError(f"{study}: {', '.join(bad) or '(no --families or --y)'}: numeric columns are {', '.join(numeric)}")
+    path = Path(study) / "study.csv" if Path(study).is_dir() else Path(study)
+    with path.open(newline="") as f:
+        failed = [r["label"] for r in csv.DictReader(f) if r["status"] != "completed"]
+    fig, axes = plt.subplots(len(y), len(families), figsize=(3.0 * len(families), 2.6 * len(y)), squeeze=False, dpi=100)
+    drawn = set()
+    for j, family in enumerate(families):
+        members = [r for r in rows if float(r[family]) == float(r[family])]  # not NaN
+        for i, col in enumerate(y):
+            ax = axes[i, j]
+            pts = sorted((float(r[family]), float(r[col])) for r in members)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o")
+            drawn.update(r["label"] for r in members)
+            ax.grid(True, alpha=0.3)
+            if j == 0:
+                ax.set_ylabel(col)
+            if i == len(y) - 1:
+                ax.set_xlabel(family.removesuffix("_family"))
+    title = f"{Path(study).name}: {len(rows)} completed runs"
+    if failed:
+        title += f"; failed: {', '.join(failed)}"
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out, format="png")
+    plt.close(fig)
+    return len(drawn)

@@ -12,7 +12,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from strata_post.cli import main  # noqa: E402
 from strata_post.run_dir import RunDirError  # noqa: E402
 from strata_post.sections import plot_sections  # noqa: E402
-from strata_post.study import plot_study, read_table  # noqa: E402
+from strata_post.study import plot_families, plot_study, read_table  # noqa: E402
 from strata_post.traction import plot_traction  # noqa: E402
 
 STUDY = """label,mesh.size,materials.m.parameters.shear_modulus,status,wall_seconds,error,height,settlement_mm,note
@@ -94,3 +94,21 @@ def test_sections_overlay(tmp_path):
     (folder / "after_layer_4.csv").write_text("-0.02,0\n0.02\n")
     with pytest.raises(ValueError, match=r"after_layer_4.csv:2: '0.02', expected `w,z`"):
         plot_sections(tmp_path, tmp_path / "c.png")
+
+
+FAMILIES = """label,nozzle.width,nozzle.speed,status,wall_seconds,error,eps_w3,d_family,v_family
+reference,0.04,0.05,completed,1.0,,0.07,0.04,0.05
+d0.03,0.03,0.05,completed,1.0,,0.05,0.03,NaN
+d0.02,0.02,0.05,failed,1.0,inverted,,,
+v0.1,0.04,0.1,completed,1.0,,0.09,NaN,0.1
+"""
+
+
+def test_family_charts(tmp_path):
+    (tmp_path / "study.csv").write_text(FAMILIES)
+    out = tmp_path / "f.png"
+    assert plot_families(tmp_path, out, ["d_family", "v_family"], ["eps_w3"]) == 3
+    _png_ok(out)
+    with pytest.raises(ValueError, match="nope: numeric columns are"):
+        plot_families(tmp_path, out, ["nope"], ["eps_w3"])
+    assert main(["study", str(tmp_path), "--out", str(out), "--families", "d_family", "--y", "eps_w3"]) == 0

@@ -23,7 +23,7 @@ const MATRIX_BATCH_ENTRIES: usize = 1_600_000;
 pub(crate) struct AssemblyScratch {
     residuals: Vec<f64>,
     matrices: Vec<f64>,
-    cursor: Vec<usize>,
+    cursor: Vec<[usize; 2]>,
 }
 
 /// Lengthens `buffer` to at least `len` entries (the kernels overwrite what they use).

@@ -6,23 +6,11 @@
 //! linear solver reuses its symbolic analysis.
 
 use super::condensation::Condensation;
-use super::gather::{Contribution, MatrixGather};
+use super::gather::{LocalColumn, MatrixGather, NO_ENTRY, TiedEntry};
 use crate::fem::DofMap;
 use crate::fem::stress_points::StressPoints;
 use crate::mesh::Mesh;
 use crate::solver::SparsePattern;
-
-/// Marks a local matrix entry that has no place in the system (a constrained row or column).
-const NO_ENTRY: u32 = u32::MAX;
-
-/// A matrix entry that involves a tied dof: `values[position] += weight · local[local]`, with
-/// `weight = w_r w_c` the product of the rows of `T̂` of the local row and column.
-#[derive(Debug, Clone, Copy)]
-struct TiedEntry {
-    local: u32,
-    position: u32,
-    weight: f64,
-}
 
 /// Equation numbering, pattern and scatter maps for one connectivity (and one structure of the
 /// tying constraint).
@@ -37,15 +25,12 @@ pub struct LinearSystem {
     pub prescribed: Vec<bool>,
     /// Sparsity pattern of the free equations.
     pub pattern: SparsePattern,
-    /// For every stress point, `n_local²` value positions (row-major local matrix over its patch
-    /// dofs), `NO_ENTRY` if none; point `k` starts at `map_offsets[k]`.
-    point_map: Vec<u32>,
-    map_offsets: Vec<usize>,
-    /// Entries of the condensed matrix `T̂ᵀ K T̂` that involve tied dofs, per point
-    /// (`tied_offsets[k]..tied_offsets[k+1]`); refreshed every step (the weights change).
+    /// Entries of the condensed matrix `T̂ᵀ K T̂` that involve tied dofs, in the order of a
+    /// sequential scatter; refreshed every step (the weights change).
     tied_entries: Vec<TiedEntry>,
-    tied_offsets: Vec<usize>,
-    /// The point map and the tied entries by value position (engine/gather.rs).
+    /// The points' local columns and the tied entries by system column (engine/gather.rs), with
+    /// every point's `n_local²` value positions (column-major over its patch dofs, `NO_ENTRY`
+    /// if none).
     pub(crate) gather: MatrixGather,
     /// Largest `n_local²` of the points: the stride of the local matrices handed to the gather.
     pub(crate) local_stride: usize,
@@ -119,12 +104,26 @@ impl LinearSystem {
                     let at = start + column.binary_search(&first).expect("the point's block is in the pattern");
                     for comp in 0..per {
                         if let Some(row) = dofs.equation[node * per + comp] {
-                            map[(a * per + comp) * n_local + l] = (at + row - first) as u32;
+                            map[l * n_local + a * per + comp] = (at + row - first) as u32;
                         }
                     }
                 }
             }
         }
+        let local_columns = (0..points.len()).flat_map(|k| {
+            let n_local = points.nodes(k).len() * per;
+            let (dofs, map_offsets) = (&dofs, &map_offsets);
+            local_dofs(k).enumerate().filter_map(move |(l, d)| {
+                let column = LocalColumn {
+                    point: k as u32,
+                    local_column: l as u16,
+                    rows: n_local as u16,
+                    map: (map_offsets[k] + l * n_local) as u32,
+                };
+                dofs.equation[d].map(|c| (c, column))
+            })
+        });
+        let gather = MatrixGather::new(&pattern.col_ptr, point_map, local_columns);
         let diagonal = dofs.equation.iter().map(|e| e.and_then(|i| pattern.position(i, i))).collect();
         let values = vec![0.0; pattern.nnz()];
         let local_stride = map_offsets.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
@@ -134,59 +133,28 @@ impl LinearSystem {
             dofs,
             prescribed: prescribed.to_vec(),
             pattern,
-            point_map,
-            map_offsets,
             tied_entries: Vec::new(),
-            tied_offsets: vec![0; points.len() + 1],
-            gather: MatrixGather::default(),
+            gather,
             local_stride,
             values,
             diagonal,
         };
-        system.compute_tied_entries(points, condensation);
-        system.gather = system.build_gather();
+        system.set_tied_entries(points, condensation);
         system
     }
 
     /// Recomputes the weighted entries of the tied dofs for this step's weights (the structure
-    /// must be the one the system was built for), and with them the gather.
+    /// must be the one the system was built for), and with them the gather's.
     pub fn set_tied_entries(&mut self, points: &StressPoints, condensation: Option<&Condensation>) {
         let had_tied = !self.tied_entries.is_empty();
         self.compute_tied_entries(points, condensation);
         if had_tied || !self.tied_entries.is_empty() {
-            self.gather = self.build_gather();
+            self.gather.set_tied(&self.tied_entries);
         }
-    }
-
-    /// The contributions of every point's local matrix in the order of a sequential scatter
-    /// (ascending point; within a point its mapped entries, then its tied entries), gathered by
-    /// value position.
-    fn build_gather(&self) -> MatrixGather {
-        let contributions = (0..self.map_offsets.len() - 1).flat_map(|k| {
-            let map = &self.point_map[self.map_offsets[k]..self.map_offsets[k + 1]];
-            let point = k as u32;
-            let mapped = map.iter().enumerate().filter(|(_, p)| **p != NO_ENTRY);
-            let mapped = mapped.map(move |(local, &position)| Contribution {
-                position,
-                point,
-                local: local as u16,
-                weight: 1.0,
-            });
-            let tied = self.tied_entries[self.tied_offsets[k]..self.tied_offsets[k + 1]].iter();
-            mapped.chain(tied.map(move |e| Contribution {
-                position: e.position,
-                point,
-                local: e.local as u16,
-                weight: e.weight,
-            }))
-        });
-        MatrixGather::new(self.values.len(), contributions)
     }
 
     fn compute_tied_entries(&mut self, points: &StressPoints, condensation: Option<&Condensation>) {
         self.tied_entries.clear();
-        self.tied_offsets.clear();
-        self.tied_offsets.push(0);
         let per = self.dofs.per_node();
         // Per local dof of a point with a tied dof: whether it is tied, and its condensed
         // equations with their weights.
@@ -206,6 +174,8 @@ impl LinearSystem {
                             for &(ec, wc) in cols {
                                 let position = self.pattern.position(er, ec).expect("expanded pattern") as u32;
                                 self.tied_entries.push(TiedEntry {
+                                    point: k as u32,
+                                    column: ec as u32,
                                     local: (r * n_local + c) as u32,
                                     position,
                                     weight: wr * wc,
@@ -215,7 +185,6 @@ impl LinearSystem {
                     }
                 }
             }
-            self.tied_offsets.push(self.tied_entries.len());
         }
     }
 
