@@ -46,6 +46,11 @@ def read_table(path: Path) -> tuple[list[str], list[str], list[dict[str, str]]]:
     return overrides, metrics, [r for r in rows if r["status"] == "completed"]
 
 
+def _finite(text: str) -> bool:
+    value = _number(text)
+    return value is not None and value == value and abs(value) != float("inf")
+
+
 def _numeric(rows: list[dict[str, str]], col: str) -> bool:
     return bool(rows) and all(_number(r[col]) is not None for r in rows)
 
@@ -103,25 +108,28 @@ def plot_families(study: Path, out: Path, families: list[str], y: list[str]) -> 
     panels per family column of `families` (a metric that holds the family's parameter for the
     runs of that family and the reference, NaN otherwise, like `d_family` of
     examples/06_three_layers_3d/study.rhai), one row per column of `y`; each panel the completed
-    runs with a finite family value, in parameter order. Runs that failed are listed in the title
-    by label (their metrics are not computed). Returns the number of runs drawn."""
+    runs with a finite family value (`strata study` writes NaN as an empty field), in parameter
+    order. Runs not completed are listed in the title by status and label (their metrics are not
+    computed). Returns the number of runs drawn."""
     overrides, metrics, rows = read_table(study)
     if not rows:
         raise ValueError(f"{study}: no completed run to plot")
-    numeric = [c for c in overrides + ["wall_seconds"] + metrics if _numeric(rows, c)]
+    columns = overrides + ["wall_seconds"] + metrics
+    # A family column is empty (or NaN) outside its family: numeric where it is given.
+    numeric = [c for c in columns if any(_finite(r.get(c, "")) for r in rows)]
     bad = [c for c in families + y if c not in numeric]
     if bad or not families or not y:
         raise ValueError(f"{study}: {', '.join(bad) or '(no --families or --y)'}: numeric columns are {', '.join(numeric)}")
     path = Path(study) / "study.csv" if Path(study).is_dir() else Path(study)
     with path.open(newline="") as f:
-        failed = [r["label"] for r in csv.DictReader(f) if r["status"] != "completed"]
+        others = [(r["label"], r["status"]) for r in csv.DictReader(f) if r["status"] != "completed"]
     fig, axes = plt.subplots(len(y), len(families), figsize=(3.0 * len(families), 2.6 * len(y)), squeeze=False, dpi=100)
     drawn = set()
     for j, family in enumerate(families):
-        members = [r for r in rows if float(r[family]) == float(r[family])]  # not NaN
+        members = [r for r in rows if _finite(r[family])]
         for i, col in enumerate(y):
             ax = axes[i, j]
-            pts = sorted((float(r[family]), float(r[col])) for r in members)
+            pts = sorted((float(r[family]), float(r[col])) for r in members if _finite(r[col]))
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o")
             drawn.update(r["label"] for r in members)
             ax.grid(True, alpha=0.3)
@@ -130,8 +138,8 @@ def plot_families(study: Path, out: Path, families: list[str], y: list[str]) -> 
             if i == len(y) - 1:
                 ax.set_xlabel(family.removesuffix("_family"))
     title = f"{Path(study).name}: {len(rows)} completed runs"
-    if failed:
-        title += f"; failed: {', '.join(failed)}"
+    for status in sorted({st for _, st in others}):
+        title += f"; {status}: {', '.join(label for label, st in others if st == status)}"
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out, format="png")

@@ -98,7 +98,7 @@ def test_sections_overlay(tmp_path):
 
 FAMILIES = """label,nozzle.width,nozzle.speed,status,wall_seconds,error,eps_w3,d_family,v_family
 reference,0.04,0.05,completed,1.0,,0.07,0.04,0.05
-d0.03,0.03,0.05,completed,1.0,,0.05,0.03,NaN
+d0.03,0.03,0.05,completed,1.0,,0.05,0.03,
 d0.02,0.02,0.05,failed,1.0,inverted,,,
 v0.1,0.04,0.1,completed,1.0,,0.09,NaN,0.1
 """
