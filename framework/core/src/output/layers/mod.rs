@@ -60,6 +60,7 @@ pub mod sections;
 pub mod slab_volume;
 pub mod strip_area;
 pub mod svg;
+pub mod sweep_section;
 
 pub use bins::{Bin, Bins};
 pub use report::{InstantSummary, LayersSummary, NamedInstantSummary, PairSummary, TractionRow};
@@ -284,6 +285,13 @@ impl LayerPost {
         report::summary(self)
     }
 
+    /// The middle layer `k = ⌈n/2⌉` of the last instant (`n ≥ 3` layers, 3D) as a section of the
+    /// swept structural mesh ([`sweep_section`]).
+    pub fn sweep_section(&self) -> Option<sweep_section::SweepSection> {
+        let last = self.instants.iter().filter(|i| i.layers >= 3).max_by_key(|i| i.layers)?;
+        (self.dim == 3).then(|| sweep_section::sweep_section(&last.sections, last.layers.div_ceil(2), self.symmetry))?
+    }
+
     /// The figure `layers/sections.svg` (3D): per instant, the outlines of its layers at the
     /// middle plane of each one's window.
     pub fn sections_svg(&self) -> String {
@@ -305,7 +313,8 @@ impl LayerPost {
     }
 
     /// Writes `layers/traction_<pair>.csv`, `layers/profile_<n>.csv` and `layers/summary.json`
-    /// into `dir`, each atomically; in 3D also `layers/section_<n>.csv` and `layers/sections.svg`.
+    /// into `dir`, each atomically; in 3D also `layers/section_<n>.csv`, `layers/sections.svg`
+    /// and, after three layers or more, `layers/sweep_section.csv`.
     pub fn write(&self, dir: &Path) -> Result<(), String> {
         let dir = dir.join("layers");
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -324,6 +333,9 @@ impl LayerPost {
         }
         if self.dim == 3 {
             put("sections.svg".into(), self.sections_svg())?;
+        }
+        if let Some(section) = self.sweep_section() {
+            put("sweep_section.csv".into(), section.csv())?;
         }
         for (k, i) in &self.named {
             put(format!("profile_at_{k}.csv"), report::profile_csv(i, self.bin, self.bed_top))?;

@@ -269,6 +269,10 @@ pub struct LayersSummary {
     pub named_instants: Vec<NamedInstantSummary>,
     /// Per pair.
     pub pairs: Vec<PairSummary>,
+    /// 3D: the middle layer of the last instant as a section of the swept structural mesh
+    /// (`sweep_section.csv`), with three layers or more.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep_section: Option<super::sweep_section::SweepSection>,
 }
 
 /// The summary of `post`.
@@ -341,6 +345,7 @@ pub fn summary(post: &LayerPost) -> LayersSummary {
         instants,
         named_instants,
         pairs,
+        sweep_section: post.sweep_section(),
     }
 }
 
@@ -624,7 +629,19 @@ mod tests {
             instants: Vec::new(),
             named_instants: Vec::new(),
             pairs: Vec::new(),
+            sweep_section: Some(super::super::sweep_section::SweepSection {
+                layer: 2,
+                after_layers: 3,
+                planes: 5,
+                height_m: 0.0,
+                contact_width_m: 0.0,
+                width_m: 0.0,
+                area_m2: 0.0,
+                simulated_area_m2: 0.0,
+                polygon: Vec::new(),
+            }),
         };
+        assert_eq!(sorted(documented("sweep section")), sorted(keys(summary.sweep_section.as_ref().unwrap())));
         assert_eq!(sorted(documented("pair")), sorted(keys(&pair)));
         assert_eq!(sorted(documented("instant")), sorted(keys(&instant)));
         assert_eq!(sorted(documented("layers summary")), sorted(keys(&summary)));
