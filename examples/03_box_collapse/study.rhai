@@ -1,7 +1,8 @@
 // Layers printed before the box of scene.toml fails, against the printing speed, for the
-// idealized rectangular layer and for an oval layer shape (oval_layer.csv: a coarse copy of
-// examples/sections/oval.csv, standing in for a deposited layer until the PFEM deposition cases
-// exist). See README.md. Run with
+// idealized rectangular layer, an oval layer shape (oval_layer.csv: a coarse copy of
+// examples/sections/oval.csv) and the simulated layer (simulated_layer.csv: the middle layer of
+// a five-layer 3D print of example 06 through the same 4 cm nozzle at 2 cm standoff, its
+// layers/sweep_section.csv). See README.md. Run with
 //   strata study examples/03_box_collapse/study.rhai --plot layers_at_failure:speed
 // Relative paths are relative to this file.
 let base = "scene.toml";
@@ -14,11 +15,20 @@ let ends = speeds.map(|v| 24.0 * length / v);
 let steps = speeds.map(|v| length / v / 4.0);
 let speed = zip(#{ "mesh.sweep.speed": speeds, "time.end": ends, "time.dt": steps });
 
-// Layer shapes: the idealized rectangle of the scene, and the oval.
+// Layer shapes: the idealized rectangle of the scene, the oval, and the simulated layer with its
+// height (the layer pitch of the print) and width, as its file's header gives them.
 let shapes = [
     #{ "mesh.sweep.section": "rectangle" },
     #{ "mesh.sweep.section": "oval_layer.csv" },
+    #{
+        "mesh.sweep.section": "simulated_layer.csv",
+        "mesh.sweep.height": 1.7724752034578545e-2,
+        "mesh.sweep.width": 4.7266242777306539e-2,
+    },
 ];
+fn shape_name(section) {
+    if section == "rectangle" { "rect" } else if section == "oval_layer.csv" { "oval" } else { "simulated" }
+}
 
 let runs = [];
 for s in 0..speeds.len() {
@@ -30,7 +40,7 @@ for s in 0..speeds.len() {
             "output.every": 0,
         };
         for key in shape.keys() { set[key] = shape[key]; }
-        let name = if shape["mesh.sweep.section"] == "rectangle" { "rect" } else { "oval" };
+        let name = shape_name(shape["mesh.sweep.section"]);
         runs.push(#{ label: `${name}_v${speeds[s] * 100.0}cm_s`, set: set });
     }
 }
@@ -41,7 +51,7 @@ fn metrics(s) {
     let layers = if f == () { s.structure.layers } else { f.layers };
     #{
         speed: s.scene.mesh.sweep.speed,
-        shape: if s.scene.mesh.sweep.section == "rectangle" { "rectangle" } else { "oval" },
+        shape: shape_name(s.scene.mesh.sweep.section),
         layers_at_failure: if f == () { -1 } else { f.layers },
         failure: if f == () { "none" } else { f.kind },
         seconds_per_layer: s.wall_seconds / layers,

@@ -3,9 +3,10 @@
 // k_Q, printing speed v, d and h together at h/d = 0.5, and the time gap between layers. One family
 // varies at a time, the others stay at the reference (d = 4 cm, h = 2 cm, k_Q = 1, v = 5 cm/s, no
 // gap). Run with
-//   strata study examples/06_three_layers_3d/study.rhai --jobs 2 --plot eps_w3:v_family
-// and again with another --plot (the runs are then skipped). 21 runs of 1–6 min each (example
-// 06's reference takes 2–3 min on one core): about an hour with --jobs 2 on 2 cores.
+//   strata study examples/06_three_layers_3d/study.rhai --jobs 2
+// and draw the design charts of all families from its study.csv with `python -m strata_post
+// study DIR --families d_family h_family ... --y eps_w2 ...` (README.md). 21 runs of 2–23 min
+// each on one core; measured: 72.7 min with --jobs 2 on 2 cores (2026-12-21).
 let base = "study_base.toml";
 
 let reference = #{ d: 0.04, h: 0.02, kq: 1.0, v: 0.05, gap: 0.0 };
