@@ -43,7 +43,7 @@ pub(crate) struct TiedEntry {
 
 /// The local columns and tied entries of every system column, each list in ascending point
 /// order.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(crate) struct MatrixGather {
     /// The system's column pointers (value positions).
     col_ptr: Vec<usize>,

@@ -85,6 +85,7 @@ impl LinearSystem {
             let n_local = points.nodes(k).len() * per;
             map_offsets.push(map_offsets[k] + n_local * n_local);
         }
+        assert!(map_offsets[points.len()] < u32::MAX as usize, "too many local-matrix entries for 32-bit maps");
         let mut point_map = vec![NO_ENTRY; map_offsets[points.len()]];
         for k in 0..points.len() {
             let nodes = points.nodes(k);

@@ -23,8 +23,9 @@
 //! boundary order (clockwise or counter-clockwise; stored counter-clockwise), with an optional
 //! header line and `#` comment lines; a last point repeating the first is dropped.
 //! `examples/sections/oval.csv` is the documented oval layer (flat contact width `c = 0.6 w` at
-//! the bottom and the top, half-elliptic sides reaching the full width `w` at mid-height), a
-//! stand-in for a layer shape from a deposition run.
+//! the bottom and the top, half-elliptic sides reaching the full width `w` at mid-height); a 3D
+//! deposition run writes its simulated layer in this format (`layers/sweep_section.csv`,
+//! `output/layers/sweep_section.rs`).
 
 use super::rectangle_mesh;
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};

@@ -40,6 +40,8 @@
 //!   plane in the half model), height (extent in `z`) and area, means over the planes; in 3D
 //!   these heights are the steady heights `h̄_l`. The outlines (`section_<n>.csv`) and the figure
 //!   of the lowest layers' outlines after 1, 2, … layers (`sections.svg`, [`svg`]).
+//! - **sweep section** (3D, three layers or more, [`sweep_section`]): the middle layer of the
+//!   last instant as a section file of the swept structural mesh (`sweep_section.csv`).
 //! - **summary** (`summary.json`): per instant the steady heights, the lowest layer's relative
 //!   height change `(h_1(n) − h_1(1)) / h_1(1)` (in 3D also the relative width change
 //!   `(w_1(n) − w_1(1)) / w_1(1)`, Eq. (37), and the sections' widths and areas) and the yielded
@@ -288,8 +290,11 @@ impl LayerPost {
     /// The middle layer `k = ⌈n/2⌉` of the last instant (`n ≥ 3` layers, 3D) as a section of the
     /// swept structural mesh ([`sweep_section`]).
     pub fn sweep_section(&self) -> Option<sweep_section::SweepSection> {
+        if self.dim != 3 {
+            return None;
+        }
         let last = self.instants.iter().filter(|i| i.layers >= 3).max_by_key(|i| i.layers)?;
-        (self.dim == 3).then(|| sweep_section::sweep_section(&last.sections, last.layers.div_ceil(2), self.symmetry))?
+        sweep_section::sweep_section(&last.sections, last.layers.div_ceil(2), self.symmetry)
     }
 
     /// The figure `layers/sections.svg` (3D): per instant, the outlines of its layers at the
