@@ -18,52 +18,17 @@ impl SparsePattern {
     /// Pattern of `Σ_cells` dense blocks over the cells' equations (`None` = no equation, e.g. a
     /// Dirichlet dof). Every diagonal entry is present.
     ///
-    /// Two passes over the cells: the first bounds each column's length, the second writes the
-    /// rows into one array, whose column segments are then sorted, deduplicated and compacted.
-    pub fn from_cell_equations<'a>(n: usize, cells: impl Iterator<Item = &'a [Option<usize>]> + Clone) -> Self {
-        let mut bound = vec![1; n + 1];
-        for eqs in cells.clone() {
-            let count = eqs.iter().flatten().count();
-            for &c in eqs.iter().flatten() {
-                bound[c + 1] += count;
-            }
-        }
-        bound[0] = 0;
-        for c in 0..n {
-            bound[c + 1] += bound[c];
-        }
-        let mut rows = vec![0; bound[n]];
-        let mut next = bound[..n].to_vec();
-        for (c, at) in next.iter_mut().enumerate() {
-            rows[*at] = c;
-            *at += 1;
-        }
-        for eqs in cells {
-            for &c in eqs.iter().flatten() {
-                for &r in eqs.iter().flatten() {
-                    rows[next[c]] = r;
-                    next[c] += 1;
-                }
-            }
-        }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        col_ptr.push(0);
-        let mut len = 0;
-        for c in 0..n {
-            let column = &mut rows[bound[c]..bound[c + 1]];
-            column.sort_unstable();
-            let kept = dedup_sorted(column);
-            rows.copy_within(bound[c]..bound[c] + kept, len);
-            len += kept;
-            col_ptr.push(len);
-        }
-        rows.truncate(len);
-        Self { n, col_ptr, row_idx: rows }
+    /// [`SparsePattern::from_node_patches`] with one equation per node (the engine numbers nodes
+    /// with several equations and calls that directly).
+    pub fn from_cell_equations<'a>(n: usize, cells: impl Iterator<Item = &'a [Option<usize>]>) -> Self {
+        let patches: Vec<Vec<usize>> = cells.map(|eqs| eqs.iter().flatten().copied().collect()).collect();
+        let one_per_node: Vec<usize> = (0..=n).collect();
+        Self::from_node_patches(&one_per_node, patches.iter().map(Vec::as_slice), std::iter::empty())
     }
 
-    /// The same pattern as [`SparsePattern::from_cell_equations`] over all patches, built at the
-    /// level of nodes: the equations are numbered node by node, node `n` owning the consecutive
-    /// equations `node_equations[n]..node_equations[n + 1]` (`n_nodes + 1` prefix counts).
+    /// The pattern of dense blocks over node patches and equation patches, built at the level of
+    /// nodes: the equations are numbered node by node, node `n` owning the consecutive equations
+    /// `node_equations[n]..node_equations[n + 1]` (`n_nodes + 1` prefix counts).
     ///
     /// A patch of `node_patches` couples every equation of its nodes: its block is
     /// `E(N_k) × E(N_k)` with `E(N)` the equations of the nodes `N`, so the pattern of these
@@ -72,8 +37,8 @@ impl SparsePattern {
     /// couples the listed equations only and is added equation by equation. Every diagonal entry
     /// is present.
     ///
-    /// Sorting node neighbours instead of equation rows does about `(d + 1)²` times less work than
-    /// [`SparsePattern::from_cell_equations`] on the same patches (the 3D u–p system: 16×).
+    /// Sorting node neighbours instead of equation rows does about `(d + 1)²` times less sorting
+    /// than an equation-level build of the same patches (the 3D u–p system: 16×).
     pub fn from_node_patches<'a>(
         node_equations: &[usize],
         node_patches: impl Iterator<Item = &'a [usize]> + Clone,
@@ -229,7 +194,26 @@ mod tests {
         assert_eq!(p.position(2, 0), None);
     }
 
-    /// The node-level build equals the equation-level build on the same patches: random patches
+    /// The pattern by its definition: every pair of equations of a patch, and every diagonal.
+    fn brute_force(n: usize, patches: &[Vec<Option<usize>>]) -> SparsePattern {
+        let mut entries = std::collections::BTreeSet::new();
+        entries.extend((0..n).map(|e| (e, e)));
+        for p in patches {
+            for &c in p.iter().flatten() {
+                entries.extend(p.iter().flatten().map(|&r| (c, r)));
+            }
+        }
+        let mut col_ptr = vec![0; n + 1];
+        for &(c, _) in &entries {
+            col_ptr[c + 1] += 1;
+        }
+        for c in 0..n {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        SparsePattern { n, col_ptr, row_idx: entries.iter().map(|&(_, r)| r).collect() }
+    }
+
+    /// The node-level build equals the pattern's definition on the same patches: random patches
     /// of 3–5 of 40 nodes with 4 dofs each, a random third of the dofs without an equation
     /// (prescribed or tied), nodes in no patch, and patches of loose equations (tied dofs' masters).
     #[test]
@@ -272,7 +256,7 @@ mod tests {
                 .map(|p| p.iter().flat_map(|&n| (0..per).map(move |c| n * per + c)).map(|d| equation[d]).collect())
                 .chain(loose.iter().map(|p| p.iter().map(|&e| Some(e)).collect()))
                 .collect();
-            let expected = SparsePattern::from_cell_equations(count, as_equations.iter().map(|p| &p[..]));
+            let expected = brute_force(count, &as_equations);
             let built = SparsePattern::from_node_patches(
                 &node_equations,
                 node_patches.iter().map(|p| &p[..]),

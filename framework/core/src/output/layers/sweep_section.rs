@@ -117,7 +117,7 @@ pub fn sweep_section(layers: &[LayerSections], k: usize, symmetry: Option<f64>) 
         height_m: height,
         contact_width_m: 2.0 * half_contact,
         width_m: 2.0 * widest,
-        area_m2: shoelace(&polygon),
+        area_m2: super::strip_area::shoelace(&polygon).abs(),
         simulated_area_m2: own.area().unwrap_or(f64::NAN),
         polygon,
     })
@@ -184,18 +184,6 @@ fn outer_reach(segments: &[[[f64; 2]; 2]], centre: f64, z: f64) -> Option<f64> {
         reach = Some(reach.map_or(crossing, |r: f64| r.max(crossing)));
     }
     reach
-}
-
-/// Area of a simple polygon (shoelace formula, absolute value).
-fn shoelace(points: &[[f64; 2]]) -> f64 {
-    let n = points.len();
-    0.5 * (0..n)
-        .map(|i| {
-            let (p, q) = (points[i], points[(i + 1) % n]);
-            p[0] * q[1] - q[0] * p[1]
-        })
-        .sum::<f64>()
-        .abs()
 }
 
 #[cfg(test)]
