@@ -12,13 +12,16 @@
 //!   volume), and keeps its mass afterwards within the remeshing share;
 //! - the new layer starts at the nozzle's new position (its first cells inside the bore there);
 //! - the cross-section of every layer behind the nozzle against `Q/v = k_Q h d/2`;
-//! - tied vs merged layers (`merge_coincident`): the same masses and layer tops.
+//! - tied vs merged layers (`merge_coincident`): the same masses and layer tops;
+//! - the half model against the whole print (`two_layers_full.toml`): half the masses, the same
+//!   layer tops.
 
 use nalgebra::Vector3;
 use strata::engine::{Observer, RunControl, Simulation, StepReport, run};
 use strata_tests::scene_simulation;
 
 const TWO_LAYERS: &str = "data/layers_3d/two_layers.toml";
+const TWO_LAYERS_WHOLE: &str = "data/layers_3d/two_layers_full.toml";
 const DENSITY: f64 = 2070.0;
 const GRAVITY: f64 = 9.81;
 /// The half model's rate `Q = k_Q v h d/2` (m³/s), speed `v` (m/s), and the start of the path.
@@ -91,13 +94,13 @@ fn print(scene: &str, overrides: &[&str]) -> (Simulation, Record) {
     (sim, record)
 }
 
-/// Top of body `body` at `x` on the symmetry plane (largest z of its nodes within 5 mm of x and
-/// of the plane y = 0), m.
+/// Top of body `body` at `x` on the layers' centre line (largest z of its nodes within 5 mm of x
+/// and of the plane y = 0), m.
 fn top(sim: &Simulation, body: usize, x: f64) -> f64 {
     let (_, nodes) = sim.bodies_of_cells_and_nodes().expect("layer bodies");
     let p = &sim.model.mesh.nodes;
     (0..p.len())
-        .filter(|&n| nodes[n] == body && (p[n].x - x).abs() < 0.005 && p[n].y < 0.005)
+        .filter(|&n| nodes[n] == body && (p[n].x - x).abs() < 0.005 && p[n].y.abs() < 0.005)
         .map(|n| p[n].z)
         .fold(f64::NAN, f64::max)
 }
@@ -175,6 +178,29 @@ fn tied_and_merged_layers_print_alike_in_3d() {
         let (a, b) = (top(&tied, k, LENGTH / 2.0), top(&merged, k, LENGTH / 2.0));
         eprintln!("layer {}: Σ V/J {:.5e} vs {:.5e} m³, top at x = L/2 {a:.5} vs {b:.5} m", k + 1, mt[k], mm[k]);
         assert!((mm[k] / mt[k] - 1.0).abs() < REMESHING_SHARE, "layer {}: measures {} vs {}", k + 1, mt[k], mm[k]);
+        assert!((a - b).abs() < 0.2 * SPACING, "layer {}: tops {a} vs {b}", k + 1);
+    }
+}
+
+/// The half model against the whole print: the symmetry plane (contact `symmetry`) stands for the
+/// mirror half, so every layer of the whole print has twice the half model's stress-free measure,
+/// within what the remeshes of two different particle sets may change ([`REMESHING_SHARE`], as
+/// for tied vs merged; measured 0.04 % and 0.5 %), and the same tops at mid-length on the centre
+/// line within a fifth of the spacing (2 mm; measured 0.9 and 0.07 mm).
+#[test]
+fn the_half_model_prints_half_of_the_whole_print() {
+    let (half, _) = print(TWO_LAYERS, &[]);
+    let (whole, _) = print(TWO_LAYERS_WHOLE, &[]);
+    let (mh, mw) = (half.body_stress_free_measures(), whole.body_stress_free_measures());
+    for k in 0..2 {
+        let (a, b) = (top(&half, k, LENGTH / 2.0), top(&whole, k, LENGTH / 2.0));
+        eprintln!(
+            "layer {}: 2 Σ V/J {:.5e} (half) vs {:.5e} m³ (whole), top {a:.5} vs {b:.5} m",
+            k + 1,
+            2.0 * mh[k],
+            mw[k]
+        );
+        assert!((mw[k] / (2.0 * mh[k]) - 1.0).abs() < REMESHING_SHARE, "layer {}: {} vs 2 × {}", k + 1, mw[k], mh[k]);
         assert!((a - b).abs() < 0.2 * SPACING, "layer {}: tops {a} vs {b}", k + 1);
     }
 }
