@@ -6,7 +6,8 @@
 //   strata study examples/06_three_layers_3d/study.rhai --jobs 2
 // and draw the design charts of all families from its study.csv with `python -m strata_post
 // study DIR --families d_family h_family ... --y eps_w2 ...` (README.md). 21 runs of 2–23 min
-// each on one core; measured: 72.7 min with --jobs 2 on 2 cores (2026-12-21).
+// each on one core; measured: 72.7 min with --jobs 2 on 2 cores (2026-12-21, other work
+// on the machine part of the time).
 let base = "study_base.toml";
 
 let reference = #{ d: 0.04, h: 0.02, kq: 1.0, v: 0.05, gap: 0.0 };

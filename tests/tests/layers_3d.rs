@@ -183,10 +183,12 @@ fn tied_and_merged_layers_print_alike_in_3d() {
 }
 
 /// The half model against the whole print: the symmetry plane (contact `symmetry`) stands for the
-/// mirror half, so every layer of the whole print has twice the half model's stress-free measure,
-/// within what the remeshes of two different particle sets may change ([`REMESHING_SHARE`], as
-/// for tied vs merged; measured 0.04 % and 0.5 %), and the same tops at mid-length on the centre
-/// line within a fifth of the spacing (2 mm; measured 0.9 and 0.07 mm).
+/// mirror half. Each model's inlet sets most of its layers' mass (`∫ Q dt` with its own `Q`), so
+/// the mass check mainly catches material lost through the plane, or cut or remeshed away
+/// differently: every layer of the whole print has twice the half model's stress-free measure
+/// within [`REMESHING_SHARE`] (the regression bound of tied vs merged; measured 0.04 % and
+/// 0.5 %). The shape check is the tops at mid-length on the centre line, the same within a fifth
+/// of the spacing (2 mm; measured 0.9 and 0.07 mm): a plane that let go or pushed would move them.
 #[test]
 fn the_half_model_prints_half_of_the_whole_print() {
     let (half, _) = print(TWO_LAYERS, &[]);

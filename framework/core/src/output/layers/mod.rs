@@ -339,13 +339,15 @@ impl LayerPost {
         if self.dim == 3 {
             put("sections.svg".into(), self.sections_svg())?;
         }
-        if let Some(section) = self.sweep_section() {
-            put("sweep_section.csv".into(), section.csv())?;
-        }
+
         for (k, i) in &self.named {
             put(format!("profile_at_{k}.csv"), report::profile_csv(i, self.bin, self.bed_top))?;
         }
-        let json = serde_json::to_string_pretty(&self.summary()).map_err(|e| e.to_string())?;
+        let summary = self.summary();
+        if let Some(section) = &summary.sweep_section {
+            put("sweep_section.csv".into(), section.csv())?;
+        }
+        let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
         put("summary.json".into(), json)
     }
 }

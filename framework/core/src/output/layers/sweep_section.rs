@@ -118,7 +118,7 @@ pub fn sweep_section(layers: &[LayerSections], k: usize, symmetry: Option<f64>) 
         contact_width_m: 2.0 * half_contact,
         width_m: 2.0 * widest,
         area_m2: super::strip_area::shoelace(&polygon).abs(),
-        simulated_area_m2: own.area().unwrap_or(f64::NAN),
+        simulated_area_m2: own.area()?,
         polygon,
     })
 }
