@@ -3,7 +3,7 @@
 //! `summary.json`, and the errors of inconsistent scenes.
 
 use std::path::Path;
-use strata::engine::{FailureKind, Simulation, run};
+use strata::engine::{FailureKind, Mechanism, Simulation, run};
 use strata::output::RunWriter;
 use strata::scene::{build, parse_scene};
 
@@ -63,15 +63,21 @@ fn stacked_wall_scene_buckles_and_reports_it() {
     assert_eq!(failure.kind, FailureKind::LossOfStability);
     assert!(height - 0.01 <= 1.03 * critical && height >= 0.97 * critical);
     // The buckling mode of a heavy cantilever (Greenhill): sideways (x, across the 4 cm wall),
-    // growing monotonically from the bed to the top. The inverse iteration converges in a few
-    // steps, as the unstable eigenvalue has just crossed zero; its estimate is negative (the
-    // tangent has one negative pivot beyond the pressure equations, checked below).
+    // growing monotonically from the bed to the top. The Lanczos iteration converges to the
+    // tolerance of engine/buckling_mode.rs; its eigenvalue is negative (the tangent has one
+    // negative pivot beyond the pressure equations, checked below).
     let mode = failure.mode.as_ref().expect("a loss of stability comes with its mode");
     println!(
-        "buckling mode: eigenvalue {:e} N/m after {} iterations (change {:e})",
-        mode.eigenvalue, mode.iterations, mode.change
+        "buckling mode: eigenvalue {:e} N/m after {} Lanczos steps (residual {:e}), {} ({})",
+        mode.eigenvalue,
+        mode.iterations,
+        mode.residual,
+        mode.mechanism.name(),
+        mode.yielded_share
     );
-    assert!(mode.eigenvalue < 0.0 && mode.change < 1e-8, "{mode:?}");
+    assert!(mode.eigenvalue < 0.0 && mode.residual < 1e-8, "{mode:?}");
+    // An elastic law never yields: the mode is an elastic bifurcation, with no yielded share.
+    assert_eq!((mode.mechanism, mode.yielded_share), (Mechanism::ElasticBuckling, 0.0), "{mode:?}");
     let mesh = &sim.model.mesh;
     let mut active = vec![false; mesh.n_nodes()];
     mesh.cells.iter().for_each(|&n| active[n] = true);

@@ -184,9 +184,13 @@ pub fn run(
                 }
                 if let Some(m) = &f.mode {
                     eprintln!(
-                        "buckling mode: the VTU point field `buckling_mode` of the last step (eigenvalue of the \
-                         tangent {:.3e} N/m after {} inverse iterations)",
-                        m.eigenvalue, m.iterations
+                        "buckling mode: {} ({:.0} % of the mode's deformation in yielded material), the VTU point \
+                         field `buckling_mode` of the last step (eigenvalue of the tangent {:.3e} N/m after {} \
+                         Lanczos steps)",
+                        m.mechanism.name(),
+                        100.0 * m.yielded_share,
+                        m.eigenvalue,
+                        m.iterations
                     );
                 }
             }

@@ -323,17 +323,35 @@ impl Simulation {
     }
 
     /// Negative pivots beyond the pressure equations in the solver's last factorization.
-    fn unstable_modes(&self) -> Option<usize> {
+    pub(crate) fn unstable_modes(&self) -> Option<usize> {
         let inertia = self.plugins.linear_solver.inertia()?;
         Some(inertia.negative.saturating_sub(self.pressure_equations()))
     }
 
     /// Yielded volume fraction per layer: stress points weighted by their measure, yielded where
-    /// the law's `yielded` state field is positive (laws without that field never yield).
+    /// [`Simulation::yielded_points`] says so.
     fn yielded_fractions(&self) -> Result<Vec<f64>, String> {
         let Some(state) = self.activation.as_ref() else { return Ok(Vec::new()) };
         let n_layers = state.n_layers();
         let (mut yielded, mut total) = (vec![0.0; n_layers], vec![0.0; n_layers]);
+        for (k, is_yielded) in self.yielded_points().into_iter().enumerate() {
+            let layer = state.layer(self.material.points.parts(k)[0].cell);
+            let geometry = self.material.geometry.get(k).ok_or_else(|| {
+                format!("stress point {k} of {} has no geometry for its measure", self.material.points.len())
+            })?;
+            let measure = geometry.reference_measure * self.jacobian[k];
+            total[layer] += measure;
+            if is_yielded {
+                yielded[layer] += measure;
+            }
+        }
+        let printed = state.top_layer() + 1;
+        Ok(yielded.iter().zip(&total).take(printed).map(|(y, t)| if *t > 0.0 { y / t } else { 0.0 }).collect())
+    }
+
+    /// Whether each stress point has yielded: the law's `yielded` state field is positive (laws
+    /// without that field never yield).
+    pub(crate) fn yielded_points(&self) -> Vec<bool> {
         let field: Vec<Option<(usize, usize)>> = self
             .material
             .blocks
@@ -345,23 +363,15 @@ impl Simulation {
             })
             .collect();
         let mut buffer = Vec::new();
-        for k in 0..self.material.points.len() {
-            let layer = state.layer(self.material.points.parts(k)[0].cell);
-            let geometry = self.material.geometry.get(k).ok_or_else(|| {
-                format!("stress point {k} of {} has no geometry for its measure", self.material.points.len())
-            })?;
-            let measure = geometry.reference_measure * self.jacobian[k];
-            total[layer] += measure;
-            let block = self.material.points.block[k];
-            if let Some((offset, len)) = field[block] {
-                buffer.resize(len, 0.0);
-                self.material.blocks[block].write_state(self.material.slots[k], &mut buffer);
-                if buffer[offset] > 0.0 {
-                    yielded[layer] += measure;
-                }
-            }
-        }
-        let printed = state.top_layer() + 1;
-        Ok(yielded.iter().zip(&total).take(printed).map(|(y, t)| if *t > 0.0 { y / t } else { 0.0 }).collect())
+        (0..self.material.points.len())
+            .map(|k| {
+                let block = self.material.points.block[k];
+                field[block].is_some_and(|(offset, len)| {
+                    buffer.resize(len, 0.0);
+                    self.material.blocks[block].write_state(self.material.slots[k], &mut buffer);
+                    buffer[offset] > 0.0
+                })
+            })
+            .collect()
     }
 }

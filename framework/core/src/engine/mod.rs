@@ -36,7 +36,7 @@ mod volume;
 pub use assemble::EvaluationFailure;
 pub use balance::MeasureBalance;
 pub use bodies::{PfemBody, surface_set_name};
-pub use buckling_mode::BucklingMode;
+pub use buckling_mode::{BucklingMode, Mechanism};
 pub use checkpoint::{BlockState, LoadState, SimulationState};
 pub use energy::EnergyBalance;
 pub use failure::{
