@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             from .sections import plot_sections
 
             n = plot_sections(args.run_dir, args.out)
-            print(f"{args.out}: {n} cross-sections")
+            print(f"{args.out}: the cross-sections after {n} instants")
         else:
             from .study import plot_families, plot_study
 

@@ -80,19 +80,39 @@ def test_traction_chart(tmp_path):
 
 
 def test_sections_need_their_files(tmp_path):
-    with pytest.raises(RunDirError, match="sections: not found; the cross-section figure needs sections/after_layer_N.csv"):
+    with pytest.raises(RunDirError, match="layers: no section_<n>.csv; the cross-section figure needs a 3D layered print"):
         plot_sections(tmp_path, tmp_path / "c.png")
 
 
+def _section_rows(n: int) -> str:
+    """`section_<n>.csv` of n rectangular layers 40 mm wide (half model: y from 0 to 20 mm),
+    each 1 mm lower than the one before, cut by planes 1 and 2."""
+    rows = ["layer,plane,x_m,segment,y_m,z_m"]
+    for layer in range(1, n + 1):
+        top = 0.02 * layer - 0.001 * (n - 1)
+        bottom = top - 0.02
+        for plane in (1, 2):
+            corners = [(0.0, bottom), (0.02, bottom), (0.02, top), (0.0, top)]
+            for s in range(4):
+                for y, z in (corners[s], corners[(s + 1) % 4]):
+                    rows.append(f"{layer},{plane},0.1,{s},{y},{z}")
+    return "\n".join(rows) + "\n"
+
+
 def test_sections_overlay(tmp_path):
-    folder = tmp_path / "sections"
+    folder = tmp_path / "layers"
     folder.mkdir()
-    for n, h in [(1, 0.02), (2, 0.019), (3, 0.018)]:
-        (folder / f"after_layer_{n}.csv").write_text(f"# w,z (m)\n-0.02,0\n0.02,0\n0.02,{h}\n-0.02,{h}\n")
+    for n in (1, 2, 3):
+        (folder / f"section_{n}.csv").write_text(_section_rows(n))
+    (folder / "summary.json").write_text('{"half_model": true, "symmetry_plane_y_m": 0.0}')
     assert plot_sections(tmp_path, tmp_path / "c.png") == 3
     _png_ok(tmp_path / "c.png")
-    (folder / "after_layer_4.csv").write_text("-0.02,0\n0.02\n")
-    with pytest.raises(ValueError, match=r"after_layer_4.csv:2: '0.02', expected `w,z`"):
+    assert main(["sections", str(tmp_path), "--out", str(tmp_path / "d.png")]) == 0
+    (folder / "section_4.csv").write_text("layer,plane,x_m,segment,y_m,z_m\n1,2,0.1,0,0.0,zero\n")
+    with pytest.raises(ValueError, match=r"section_4.csv:2: expected integers"):
+        plot_sections(tmp_path, tmp_path / "c.png")
+    (folder / "section_4.csv").write_text("layer,plane,x_m,segment,y_m,z_m\n1,2,0.1,0,0.0,0.0\n")
+    with pytest.raises(ValueError, match=r"segment 0 of layer 1, plane 2 has 1 rows, expected 2"):
         plot_sections(tmp_path, tmp_path / "c.png")
 
 

@@ -167,3 +167,29 @@ fn inconsistent_activation_scenes_are_refused() {
         assert!(err.contains(expected), "`{err}` does not mention {expected}");
     }
 }
+
+/// The scenes of examples/07 print at the experiments' times per layer (docs/structure_experiments.md):
+/// the last cell of layer 0 is activated within one cell's passage (`spacing / speed`) of `T_l`,
+/// and the scene covers more layers than the experiment stood.
+#[test]
+fn example_07_scenes_print_at_the_experiments_layer_times() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/07_printed_until_failure");
+    for (file, layer_time, observed) in [
+        ("suiker2020_small_square.toml", 9.6, 23),
+        ("suiker2020_large_square.toml", 19.2, 28),
+        ("wolfs2018_cylinder.toml", 18.85, 31),
+    ] {
+        let path = root.join(file);
+        let text = std::fs::read_to_string(&path).expect("scene");
+        let scene = parse_scene(&text, file, &[]).expect("parses");
+        let b = build(&scene, file, &root, &strata_builtin::builtin_registry()).expect("builds");
+        let a = b.model.activation.as_ref().expect("activation schedule");
+        let passage = 0.04 / scene.mesh.sweep.as_ref().expect("sweep").speed.expect("speed");
+        let last_of_first = (0..a.cell_time.len())
+            .filter(|&c| a.cell_layer[c] == 0)
+            .map(|c| a.cell_time[c])
+            .fold(0.0, f64::max);
+        assert!((last_of_first - layer_time).abs() < passage, "{file}: layer 0 ends at {last_of_first} s");
+        assert!(a.n_layers() > observed + 5, "{file}: {} layers", a.n_layers());
+    }
+}
