@@ -241,7 +241,9 @@ fn stability_without_inertia_is_warned() {
     let mut sim = simulation(strip(&[0.0, 10.0, 20.0], 4), Box::new(FaerLu::new()));
     run(&mut sim, RunControl { end_time: 30.0, dt: 10.0 }, &mut ()).expect("runs");
     assert_eq!(sim.structure.stability_unchecked_steps, 3);
-    let warning = sim.stability_warning().expect("a warning");
+    let warnings = sim.structure_warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let warning = warnings[0].clone();
     println!("{warning}");
     assert!(warning.contains("NOT checked at 3 of 3") && warning.contains("faer_lu"), "{warning}");
     let summary = strata::output::summarize(&sim, 0.0, 0.0, Default::default(), &[], None);
@@ -249,7 +251,7 @@ fn stability_without_inertia_is_warned() {
     let mut sim = simulation(strip(&[0.0, 10.0, 20.0], 4), Box::new(FaerLdlt::new()));
     run(&mut sim, RunControl { end_time: 30.0, dt: 10.0 }, &mut ()).expect("runs");
     assert_eq!(sim.structure.stability_unchecked_steps, 0);
-    assert_eq!(sim.stability_warning(), None);
+    assert!(sim.structure_warnings().is_empty());
 }
 
 /// A genuine limit point: the free-standing viscoplastic column of

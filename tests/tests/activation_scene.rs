@@ -68,16 +68,20 @@ fn stacked_wall_scene_buckles_and_reports_it() {
     // negative pivot beyond the pressure equations, checked below).
     let mode = failure.mode.as_ref().expect("a loss of stability comes with its mode");
     println!(
-        "buckling mode: eigenvalue {:e} N/m after {} Lanczos steps (residual {:e}), {} ({})",
+        "buckling mode: eigenvalue {:e} N/m after {} Lanczos steps (residual {:e}), {} (yielded share {}, \
+         participation {})",
         mode.eigenvalue,
         mode.iterations,
         mode.residual,
         mode.mechanism.name(),
-        mode.yielded_share
+        mode.yielded_share,
+        mode.participation
     );
     assert!(mode.eigenvalue < 0.0 && mode.residual < 1e-8, "{mode:?}");
-    // An elastic law never yields: the mode is an elastic bifurcation, with no yielded share.
+    // An elastic law never yields: the mode is an elastic bifurcation, with no yielded share. The
+    // whole wall sways: far more than the 1 % of the nodes below which a mode is local.
     assert_eq!((mode.mechanism, mode.yielded_share), (Mechanism::ElasticBuckling, 0.0), "{mode:?}");
+    assert!(mode.participation > 0.1, "{mode:?}");
     let mesh = &sim.model.mesh;
     let mut active = vec![false; mesh.n_nodes()];
     mesh.cells.iter().for_each(|&n| active[n] = true);
@@ -185,10 +189,8 @@ fn example_07_scenes_print_at_the_experiments_layer_times() {
         let b = build(&scene, file, &root, &strata_builtin::builtin_registry()).expect("builds");
         let a = b.model.activation.as_ref().expect("activation schedule");
         let passage = 0.04 / scene.mesh.sweep.as_ref().expect("sweep").speed.expect("speed");
-        let last_of_first = (0..a.cell_time.len())
-            .filter(|&c| a.cell_layer[c] == 0)
-            .map(|c| a.cell_time[c])
-            .fold(0.0, f64::max);
+        let last_of_first =
+            (0..a.cell_time.len()).filter(|&c| a.cell_layer[c] == 0).map(|c| a.cell_time[c]).fold(0.0, f64::max);
         assert!((last_of_first - layer_time).abs() < passage, "{file}: layer 0 ends at {last_of_first} s");
         assert!(a.n_layers() > observed + 5, "{file}: {} layers", a.n_layers());
     }

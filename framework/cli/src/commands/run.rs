@@ -166,7 +166,7 @@ pub fn run(
     eprintln!("strata: {} → {}", path.display(), dir.display());
     match run_with(&mut sim, control, RunOptions { checkpoints: policy, step_size }, &mut observer) {
         Ok(()) => {
-            if let Some(w) = sim.stability_warning() {
+            for w in sim.structure_warnings() {
                 eprintln!("WARNING: {w}");
             }
             if let Some(f) = &sim.failure {
@@ -184,10 +184,11 @@ pub fn run(
                 }
                 if let Some(m) = &f.mode {
                     eprintln!(
-                        "buckling mode: {} ({:.0} % of the mode's deformation in yielded material), the VTU point \
-                         field `buckling_mode` of the last step (eigenvalue of the tangent {:.3e} N/m after {} \
-                         Lanczos steps)",
+                        "buckling mode: {} ({:.0} nodes take part, {:.0} % of its deformation in yielded \
+                         material), the VTU point field `buckling_mode` of the last step (eigenvalue of the tangent \
+                         {:.3e} N/m after {} Lanczos steps)",
                         m.mechanism.name(),
+                        m.participating_nodes,
                         100.0 * m.yielded_share,
                         m.eigenvalue,
                         m.iterations
@@ -204,7 +205,7 @@ pub fn run(
             Ok(())
         }
         Err(RunError::Step(f)) => {
-            if let Some(w) = sim.stability_warning() {
+            for w in sim.structure_warnings() {
                 eprintln!("WARNING: {w}");
             }
             Err(Failure {

@@ -19,6 +19,16 @@
 //! the last component of the Ritz vector of the tridiagonal matrix) is below
 //! [`TOLERANCE`]` · |θ|`.
 //!
+//! **Local or structural.** The participation ratio of the nodal mode `m_a`,
+//! `P = (Σ_a |m_a|²)² / (N Σ_a |m_a|⁴)` over the `N` nodes with unknowns, is the fraction of the
+//! nodes that move (1 for a uniform field, `1/N` for one node). `P·N` is the number of nodes that
+//! take part. Below [`LOCAL_PARTICIPATION`] the mode is a local instability of a few nodes, not a
+//! failure of the structure: measured on the Suiker squares of examples/07, 3 and 17 nodes of
+//! 5.8k and 14k (`P` = 6e-4 and 1.2e-3) at the start of a corner arc and at the inside of a
+//! corner, in yielded material under compression (a material instability of the perfectly plastic
+//! law at finite strain, which appears first where the mesh is finest); a buckled or collapsing
+//! structure moves a large part of its nodes (the Greenhill wall: `P` ≈ 0.3).
+//!
 //! **Elastic or plastic.** The mode's deformation `ε(m) = sym ∇m` at each stress point, weighted
 //! by its measure, gives the share `Σ_yielded V ‖ε(m)‖² / Σ V ‖ε(m)‖²` of the mode that deforms
 //! yielded material. Above one half the instability is a plastic mechanism (the yielded region
@@ -38,11 +48,18 @@ pub const TOLERANCE: f64 = 1e-8;
 /// The mode is a plastic mechanism when more than this share of its deformation is in yielded
 /// material (see the module doc).
 pub const PLASTIC_SHARE: f64 = 0.5;
+/// A mode whose participation ratio is below this moves less than 1 % of the nodes: a local
+/// instability (module doc). The measured local modes are 10× below it, the global ones 30×
+/// above.
+pub const LOCAL_PARTICIPATION: f64 = 0.01;
 
-/// Elastic bifurcation or plastic mechanism, decided from where the mode deforms.
+/// Local instability, elastic bifurcation or plastic mechanism, decided from how many nodes the
+/// mode moves and where it deforms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mechanism {
+    /// The mode moves a few nodes ([`LOCAL_PARTICIPATION`]): not a failure of the structure.
+    LocalInstability,
     /// The mode deforms mostly elastic material: buckling.
     ElasticBuckling,
     /// The mode deforms mostly yielded material: plastic collapse by a mechanism.
@@ -53,6 +70,7 @@ impl Mechanism {
     /// The name written to `summary.json` and printed.
     pub fn name(self) -> &'static str {
         match self {
+            Self::LocalInstability => "local_instability",
             Self::ElasticBuckling => "elastic_buckling",
             Self::PlasticMechanism => "plastic_mechanism",
         }
@@ -69,9 +87,16 @@ pub struct BucklingMode {
     pub iterations: usize,
     /// Relative Ritz residual `‖S⁻¹y − θy‖ / |θ|` of the last step.
     pub residual: f64,
+    /// Participation ratio `P` of the nodal mode (module doc).
+    pub participation: f64,
+    /// `P·N`: how many nodes take part.
+    pub participating_nodes: f64,
+    /// Position (m, current configuration) of the node that moves most.
+    pub location: [f64; 3],
     /// Share of the mode's deformation `Σ V ‖sym ∇m‖²` at yielded stress points.
     pub yielded_share: f64,
-    /// Elastic buckling or plastic mechanism ([`PLASTIC_SHARE`]).
+    /// Local instability, elastic buckling or plastic mechanism ([`LOCAL_PARTICIPATION`],
+    /// [`PLASTIC_SHARE`]).
     pub mechanism: Mechanism,
     /// The mode per node, scaled to a largest nodal length of 1 (zero where a Dirichlet
     /// condition holds the node); written to the VTU files as `buckling_mode`.
@@ -92,17 +117,17 @@ pub struct Eigenpair {
     pub residual: f64,
 }
 
-/// The unstable eigenpair of a symmetric `S` of which only `apply_inverse(x) = S⁻¹x` is known:
-/// the Ritz pair of the Lanczos iteration from `start` with the most negative Ritz value of
-/// `S⁻¹`, or its largest one when none is negative (module doc). With `negative_expected` (the
-/// factorization counted an unstable mode) a converged positive pair does not stop the
-/// iteration: the negative end of the spectrum may show only after more steps. An error when
-/// `start` is zero or a solve fails.
-pub fn unstable_eigenpair(
+/// The unstable eigenpairs of a symmetric `S` of which only `apply_inverse(x) = S⁻¹x` is known,
+/// by the Lanczos iteration from `start` (module doc): the `wanted` Ritz pairs with the most
+/// negative Ritz values of `S⁻¹` (the negative eigenvalues of `S` closest to zero first), fewer
+/// when the iteration ends (exhausted space, [`MAX_ITERATIONS`]) before as many converge; with
+/// `wanted = 0`, or when no Ritz value is negative, the one pair with the largest Ritz value (the
+/// positive eigenvalue closest to zero). An error when `start` is zero or a solve fails.
+pub fn unstable_eigenpairs(
     start: &[f64],
-    negative_expected: bool,
+    wanted: usize,
     mut apply_inverse: impl FnMut(&[f64]) -> Result<Vec<f64>, String>,
-) -> Result<Eigenpair, String> {
+) -> Result<Vec<Eigenpair>, String> {
     let n = start.len();
     let norm = dot(start, start).sqrt();
     if norm == 0.0 {
@@ -131,29 +156,36 @@ pub fn unstable_eigenpair(
         });
         let eigen = SymmetricEigen::new(tridiagonal);
         let values = eigen.eigenvalues.as_slice();
-        let target = match (0..m).filter(|&i| values[i] < 0.0).min_by(|&a, &b| values[a].total_cmp(&values[b])) {
-            Some(i) => i,
-            None => (0..m).max_by(|&a, &b| values[a].total_cmp(&values[b])).expect("at least one Ritz value"),
+        let mut negative: Vec<usize> = (0..m).filter(|&i| values[i] < 0.0).collect();
+        negative.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
+        let targets: Vec<usize> = if wanted == 0 || negative.is_empty() {
+            vec![(0..m).max_by(|&a, &c| values[a].total_cmp(&values[c])).expect("at least one Ritz value")]
+        } else {
+            negative.into_iter().take(wanted).collect()
         };
-        let theta = values[target];
-        let s = eigen.eigenvectors.column(target);
-        let residual = (b * s[m - 1]).abs() / theta.abs();
+        let residual = |i: usize| (b * eigen.eigenvectors[(m - 1, i)]).abs() / values[i].abs();
         // An invariant subspace (β = 0 to working precision) or the whole space: exact Ritz pairs.
-        let exhausted = b <= 1e-14 * theta.abs() || m == n;
-        let converged = residual < TOLERANCE && (theta < 0.0 || !negative_expected);
+        let exhausted = b <= 1e-14 * values[targets[0]].abs() || m == n;
+        let enough = wanted == 0 || (targets.len() == wanted && values[targets[0]] < 0.0);
+        let converged = enough && targets.iter().all(|&i| residual(i) < TOLERANCE);
         if converged || exhausted || m == MAX_ITERATIONS {
-            let mut vector = vec![0.0; n];
-            for (q, &c) in basis.iter().zip(s.iter()) {
-                vector.iter_mut().zip(q).for_each(|(v, q)| *v += c * q);
-            }
-            let norm = dot(&vector, &vector).sqrt();
-            vector.iter_mut().for_each(|v| *v /= norm);
-            return Ok(Eigenpair {
-                value: 1.0 / theta,
-                vector,
-                iterations: m,
-                residual: if exhausted { 0.0 } else { residual },
-            });
+            return Ok(targets
+                .into_iter()
+                .map(|i| {
+                    let mut vector = vec![0.0; n];
+                    for (q, &c) in basis.iter().zip(eigen.eigenvectors.column(i).iter()) {
+                        vector.iter_mut().zip(q).for_each(|(v, q)| *v += c * q);
+                    }
+                    let norm = dot(&vector, &vector).sqrt();
+                    vector.iter_mut().for_each(|v| *v /= norm);
+                    Eigenpair {
+                        value: 1.0 / values[i],
+                        vector,
+                        iterations: m,
+                        residual: if exhausted { 0.0 } else { residual(i) },
+                    }
+                })
+                .collect());
         }
         beta.push(b);
         basis.push(w.iter().map(|v| v / b).collect());
@@ -161,10 +193,12 @@ pub fn unstable_eigenpair(
 }
 
 impl Simulation {
-    /// The buckling mode from the linear solver's last factorization (call it right after the
-    /// accepted step whose tangent lost stability). An error when the solver fails or there is
-    /// no displacement unknown.
-    pub(crate) fn buckling_mode(&mut self) -> Result<BucklingMode, String> {
+    /// The `wanted` unstable modes from the linear solver's last factorization (call it right
+    /// after the accepted step whose tangent lost stability), the negative eigenvalues closest to
+    /// zero first (fewer when the iteration does not resolve them all; [`unstable_eigenpairs`]),
+    /// each classified (module doc). An error when the solver fails or there is no displacement
+    /// unknown.
+    pub(crate) fn buckling_modes(&mut self, wanted: usize) -> Result<Vec<BucklingMode>, String> {
         let system = self.attempt.system.as_ref().ok_or("no linear system has been built")?;
         let dofs = &system.dofs;
         let displacement: Vec<usize> =
@@ -173,48 +207,67 @@ impl Simulation {
             return Err("the structure has no free displacement".into());
         }
         let n = dofs.n_equations;
+        let dim = self.model.mesh.dim;
+        let free_nodes =
+            (0..dofs.n_nodes).filter(|&a| (0..dim).any(|i| dofs.equation[dofs.dof(a, i)].is_some())).count();
         // A deterministic start with a component along every mode: 1 + ½ sin k on the k-th
         // displacement equation.
         let start: Vec<f64> = (0..displacement.len()).map(|k| 1.0 + 0.5 * (k as f64).sin()).collect();
-        let negative_expected = self.unstable_modes().is_some_and(|m| m > 0);
         let solver = &mut self.plugins.linear_solver;
         let mut rhs = vec![0.0; n];
-        let pair = unstable_eigenpair(&start, negative_expected, |x| {
+        let pairs = unstable_eigenpairs(&start, wanted, |x| {
             rhs.iter_mut().for_each(|v| *v = 0.0);
             displacement.iter().zip(x).for_each(|(&e, &v)| rhs[e] = v);
             solver.solve(&mut rhs)?;
             Ok(displacement.iter().map(|&e| rhs[e]).collect())
         })?;
-        let mut x = vec![0.0; n];
-        displacement.iter().zip(&pair.vector).for_each(|(&e, &v)| x[e] = v);
         let condensation = self.attempt.condensation.as_ref();
-        let dim = self.model.mesh.dim;
-        let value = |d: usize| match condensation {
-            Some(c) => c.expand(d, dofs).iter().map(|&(e, w)| w * x[e]).sum(),
-            None => dofs.equation[d].map_or(0.0, |e| x[e]),
-        };
-        let mut shape: Vec<Vector3<f64>> = (0..dofs.n_nodes)
-            .map(|a| {
-                let mut v = Vector3::zeros();
-                (0..dim).for_each(|i| v[i] = value(dofs.dof(a, i)));
-                v
-            })
-            .collect();
-        let largest = shape.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        if largest > 0.0 {
-            shape.iter_mut().for_each(|v| *v /= largest);
+        let mut modes = Vec::with_capacity(pairs.len());
+        for pair in pairs {
+            let mut x = vec![0.0; n];
+            displacement.iter().zip(&pair.vector).for_each(|(&e, &v)| x[e] = v);
+            let value = |d: usize| match condensation {
+                Some(c) => c.expand(d, dofs).iter().map(|&(e, w)| w * x[e]).sum(),
+                None => dofs.equation[d].map_or(0.0, |e| x[e]),
+            };
+            let mut shape: Vec<Vector3<f64>> = (0..dofs.n_nodes)
+                .map(|a| {
+                    let mut v = Vector3::zeros();
+                    (0..dim).for_each(|i| v[i] = value(dofs.dof(a, i)));
+                    v
+                })
+                .collect();
+            let (largest, at) = shape
+                .iter()
+                .enumerate()
+                .map(|(a, v)| (v.norm(), a))
+                .fold((0.0, 0), |m, v| if v.0 > m.0 { v } else { m });
+            if largest > 0.0 {
+                shape.iter_mut().for_each(|v| *v /= largest);
+            }
+            let participation = participation_ratio(&shape, free_nodes);
+            let yielded_share = self.yielded_share(&shape)?;
+            let mechanism = if participation < LOCAL_PARTICIPATION {
+                Mechanism::LocalInstability
+            } else if yielded_share > PLASTIC_SHARE {
+                Mechanism::PlasticMechanism
+            } else {
+                Mechanism::ElasticBuckling
+            };
+            let position = self.model.mesh.nodes[at];
+            modes.push(BucklingMode {
+                eigenvalue: pair.value,
+                iterations: pair.iterations,
+                residual: pair.residual,
+                participation,
+                participating_nodes: participation * free_nodes as f64,
+                location: [position.x, position.y, position.z],
+                yielded_share,
+                mechanism,
+                shape,
+            });
         }
-        let yielded_share = self.yielded_share(&shape)?;
-        let mechanism =
-            if yielded_share > PLASTIC_SHARE { Mechanism::PlasticMechanism } else { Mechanism::ElasticBuckling };
-        Ok(BucklingMode {
-            eigenvalue: pair.value,
-            iterations: pair.iterations,
-            residual: pair.residual,
-            yielded_share,
-            mechanism,
-            shape,
-        })
+        Ok(modes)
     }
 
     /// `Σ_yielded V ‖sym ∇m‖² / Σ V ‖sym ∇m‖²` over the stress points for the nodal field `m`
@@ -245,6 +298,16 @@ impl Simulation {
     }
 }
 
+/// `P = (Σ_a |m_a|²)² / (N Σ_a |m_a|⁴)` over `n_nodes` nodes (the others hold zero); 0 for a zero
+/// field.
+pub fn participation_ratio(shape: &[Vector3<f64>], n_nodes: usize) -> f64 {
+    let (second, fourth) = shape.iter().fold((0.0, 0.0), |(s, f), v| {
+        let q = v.norm_squared();
+        (s + q, f + q * q)
+    });
+    if fourth > 0.0 { second * second / (n_nodes as f64 * fourth) } else { 0.0 }
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(a, b)| a * b).sum()
 }
@@ -270,29 +333,46 @@ mod tests {
     fn finds_the_negative_eigenvalue_behind_a_smaller_positive_one() {
         let d = [0.3, -2.0, 1.0, 3.0, 5.0, 7.0, 10.0, 40.0];
         let start = vec![1.0; d.len()];
-        let pair = unstable_eigenpair(&start, true, rotated_inverse(&d)).expect("converges");
-        assert!((pair.value + 2.0).abs() < 1e-7, "{pair:?}");
+        let pairs = unstable_eigenpairs(&start, 1, rotated_inverse(&d)).expect("converges");
+        assert!(pairs.len() == 1 && (pairs[0].value + 2.0).abs() < 1e-7, "{pairs:?}");
     }
 
-    /// Two negative eigenvalues: the one closest to zero (the mode that crossed last).
+    /// Two negative eigenvalues: the one closest to zero first, and both when both are wanted.
     #[test]
-    fn of_two_negative_eigenvalues_takes_the_one_closest_to_zero() {
-        let d = [-5.0, 0.2, -0.5, 2.0, 3.0, 9.0];
-        let pair = unstable_eigenpair(&[1.0, 0.5, -0.3, 0.2, 0.1, 0.7], true, rotated_inverse(&d)).expect("converges");
-        assert!((pair.value + 0.5).abs() < 1e-7, "{pair:?}");
+    fn negative_eigenvalues_come_closest_to_zero_first() {
+        let d = [-5.0, 0.2, -0.5, 2.0, 3.0, 9.0, 12.0, 15.0];
+        let start = [1.0, 0.5, -0.3, 0.2, 0.1, 0.7, 0.4, -0.2];
+        let one = unstable_eigenpairs(&start, 1, rotated_inverse(&d)).expect("converges");
+        assert!(one.len() == 1 && (one[0].value + 0.5).abs() < 1e-7, "{one:?}");
+        let two = unstable_eigenpairs(&start, 2, rotated_inverse(&d)).expect("converges");
+        assert!(two.len() == 2 && (two[0].value + 0.5).abs() < 1e-7 && (two[1].value + 5.0).abs() < 1e-7, "{two:?}");
     }
 
     /// A positive definite `S`: its smallest eigenvalue (the mode closest to instability).
     #[test]
     fn a_positive_definite_operator_gives_its_smallest_eigenvalue() {
         let d: Vec<f64> = (1..=30).map(|k| k as f64 * 0.5).collect();
-        let pair = unstable_eigenpair(&vec![1.0; 30], false, rotated_inverse(&d)).expect("converges");
-        assert!((pair.value - 0.5).abs() < 1e-7, "{pair:?}");
-        assert!(pair.residual < TOLERANCE || pair.iterations == 30, "{pair:?}");
+        let pairs = unstable_eigenpairs(&vec![1.0; 30], 0, rotated_inverse(&d)).expect("converges");
+        assert!(pairs.len() == 1 && (pairs[0].value - 0.5).abs() < 1e-7, "{pairs:?}");
+        assert!(pairs[0].residual < TOLERANCE || pairs[0].iterations == 30, "{pairs:?}");
     }
 
     #[test]
     fn a_zero_start_is_an_error() {
-        assert!(unstable_eigenpair(&[0.0; 3], false, rotated_inverse(&[1.0, 2.0, 3.0])).is_err());
+        assert!(unstable_eigenpairs(&[0.0; 3], 0, rotated_inverse(&[1.0, 2.0, 3.0])).is_err());
+    }
+
+    /// The participation ratio: 1 for a uniform field, `1/N` for one moving node, `k/N` for `k`
+    /// equal nodes; the nodes held at zero count in `N`.
+    #[test]
+    fn participation_counts_the_moving_nodes() {
+        let uniform = vec![Vector3::new(0.0, 1.0, 0.0); 50];
+        assert!((participation_ratio(&uniform, 50) - 1.0).abs() < 1e-12);
+        let mut local = vec![Vector3::zeros(); 1000];
+        local[7] = Vector3::new(0.3, 0.0, 0.4);
+        assert!((participation_ratio(&local, 1000) - 1e-3).abs() < 1e-15);
+        (10..15).for_each(|a| local[a] = Vector3::new(0.0, 0.0, 0.5));
+        assert!((participation_ratio(&local, 1000) - 6e-3).abs() < 1e-15);
+        assert_eq!(participation_ratio(&[Vector3::zeros(); 4], 4), 0.0);
     }
 }

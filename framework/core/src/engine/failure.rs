@@ -6,7 +6,11 @@
 //!   has exactly one negative pivot per pressure equation while the displacement part (the
 //!   Schur complement `K_uu − K_up K_pp⁻¹ K_pu`) is positive definite; every further negative
 //!   pivot is an unstable mode. The count comes from the last factorization of the accepted
-//!   step (at the last iterate before convergence) and needs a solver that reports its inertia;
+//!   step (at the last iterate before convergence) and needs a solver that reports its inertia.
+//!   The new unstable modes are computed (engine/buckling_mode.rs); modes that move only a few
+//!   nodes are local instabilities, recorded in [`StructureState::local_instabilities`] and
+//!   warned about, not failures of the structure: their pivots are set aside
+//!   ([`StructureState::local_modes`]) and only further ones count;
 //! - **plastic collapse**: a layer whose yielded volume fraction reaches
 //!   [`FailureCriteria::collapse_fraction`](crate::model::FailureCriteria) — a yielded band
 //!   through the wall;
@@ -17,7 +21,7 @@
 //!   last accepted steps ([`RATE_HISTORY`], [`RATE_GROWTH`]). Without evidence the failure is a
 //!   numerical one and the run stops with an error (engine/run.rs).
 
-use super::buckling_mode::BucklingMode;
+use super::buckling_mode::{BucklingMode, Mechanism};
 use super::simulation::Simulation;
 use serde::Serialize;
 
@@ -108,6 +112,25 @@ pub struct LimitPointEvidence {
     pub detail: String,
 }
 
+/// A local instability: an unstable mode of the tangent that moves only a few nodes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LocalInstability {
+    /// Time of the accepted step, s.
+    pub time: f64,
+    /// Accepted step number.
+    pub step: usize,
+    /// Layers with active material.
+    pub layers: usize,
+    /// Eigenvalue of the displacement Schur complement, N/m.
+    pub eigenvalue: f64,
+    /// How many nodes take part (`P·N`).
+    pub participating_nodes: f64,
+    /// Where it moves most (m).
+    pub location: [f64; 3],
+    /// Share of its deformation in yielded material.
+    pub yielded_share: f64,
+}
+
 /// What the monitor measured at the last accepted step of an activation run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct StructureState {
@@ -123,6 +146,11 @@ pub struct StructureState {
     /// Displacement rate `max_a |Δu_a| / Δt` (m/s) of the last accepted steps, oldest first (at
     /// most [`RATE_HISTORY`]).
     pub displacement_rates: Vec<f64>,
+    /// Negative pivots beyond the pressure equations that belong to local instabilities (set
+    /// aside by the stability check; it drops when they restabilise).
+    pub local_modes: usize,
+    /// The local instabilities found (engine/buckling_mode.rs), in order.
+    pub local_instabilities: Vec<LocalInstability>,
     /// Accepted steps at which loss of stability could not be checked although the scene asks
     /// for it: the solver gave no inertia (an LU factorization: `faer_lu`, or `faer_ldlt` that
     /// fell back to LU on an unsymmetric or non-quasi-definite matrix).
@@ -145,17 +173,67 @@ impl Simulation {
         }
         let stability_unchecked_steps =
             self.structure.stability_unchecked_steps + usize::from(criteria.stability && unstable_modes.is_none());
-        let failure = if criteria.stability
-            && let Some(modes) = unstable_modes.filter(|&m| m > 0)
-        {
-            Some((
-                FailureKind::LossOfStability,
-                layers - 1,
-                format!(
-                    "{modes} negative pivot(s) of the tangent beyond the {} pressure equations",
-                    self.pressure_equations()
-                ),
-            ))
+        let (mut local_modes, mut local_instabilities) =
+            (self.structure.local_modes, std::mem::take(&mut self.structure.local_instabilities));
+        let mut buckling = None;
+        if let Some(modes) = unstable_modes.filter(|_| criteria.stability && self.failure.is_none()) {
+            if modes > local_modes {
+                match self.buckling_modes(modes) {
+                    Ok(found) => {
+                        let structural = found.iter().position(|m| m.mechanism != Mechanism::LocalInstability);
+                        match structural {
+                            None if found.len() == modes => {
+                                for m in &found[..modes - local_modes] {
+                                    local_instabilities.push(LocalInstability {
+                                        time: self.time,
+                                        step: self.step,
+                                        layers,
+                                        eigenvalue: m.eigenvalue,
+                                        participating_nodes: m.participating_nodes,
+                                        location: m.location,
+                                        yielded_share: m.yielded_share,
+                                    });
+                                }
+                                local_modes = modes;
+                            }
+                            None => {
+                                let detail = format!(
+                                    "{modes} negative pivot(s) of the tangent beyond the {} pressure equations; the \
+                                     Lanczos iteration resolved {} of them, all local",
+                                    self.pressure_equations(),
+                                    found.len()
+                                );
+                                buckling = Some((detail, found.into_iter().next()));
+                            }
+                            Some(k) => {
+                                let detail = format!(
+                                    "{modes} negative pivot(s) of the tangent beyond the {} pressure equations{}",
+                                    self.pressure_equations(),
+                                    if local_modes > 0 {
+                                        format!(" ({local_modes} of them local instabilities)")
+                                    } else {
+                                        String::new()
+                                    }
+                                );
+                                buckling = Some((detail, found.into_iter().nth(k)));
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        let detail = format!(
+                            "{modes} negative pivot(s) of the tangent beyond the {} pressure equations; the buckling \
+                             mode could not be estimated: {e}",
+                            self.pressure_equations()
+                        );
+                        buckling = Some((detail, None));
+                    }
+                }
+            } else {
+                local_modes = modes;
+            }
+        }
+        let failure = if let Some((detail, mode)) = buckling {
+            Some((FailureKind::LossOfStability, layers - 1, detail, mode))
         } else {
             criteria.collapse_fraction.and_then(|limit| {
                 yielded_fraction.iter().position(|&f| f >= limit).map(|layer| {
@@ -167,20 +245,14 @@ impl Simulation {
                             100.0 * yielded_fraction[layer],
                             100.0 * limit
                         ),
+                        None,
                     )
                 })
             })
         };
-        if let Some((kind, layer, mut detail)) = failure
+        if let Some((kind, layer, detail, mode)) = failure
             && self.failure.is_none()
         {
-            let mode = if kind == FailureKind::LossOfStability {
-                self.buckling_mode()
-                    .map_err(|e| detail.push_str(&format!("; the buckling mode could not be estimated: {e}")))
-                    .ok()
-            } else {
-                None
-            };
             self.failure = Some(FailureEvent {
                 kind,
                 time: self.time,
@@ -198,14 +270,39 @@ impl Simulation {
             unstable_modes,
             yielded_fraction,
             displacement_rates,
+            local_modes,
+            local_instabilities,
             stability_unchecked_steps,
         };
         Ok(())
     }
 
-    /// The warning for `summary.json` and the terminal when the scene asks for the stability
-    /// check but the solver gave no inertia at some accepted steps; `None` otherwise.
-    pub fn stability_warning(&self) -> Option<String> {
+    /// The warnings of the structure monitor for `summary.json` and the terminal: the stability
+    /// check asked for but not done at some steps (no inertia), and the local instabilities.
+    pub fn structure_warnings(&self) -> Vec<String> {
+        let local = &self.structure.local_instabilities;
+        let local_warning = local.first().map(|first| {
+            format!(
+                "{} local instabilit{} (unstable modes of a few nodes, not failures of the structure; \
+                 structure.local_instabilities in summary.json), the first at t = {:.4e} s with {} layers: {:.0} nodes \
+                 around ({:.4}, {:.4}, {:.4}) m, {:.0} % of its deformation in yielded material",
+                local.len(),
+                if local.len() == 1 { "y" } else { "ies" },
+                first.time,
+                first.layers,
+                first.participating_nodes,
+                first.location[0],
+                first.location[1],
+                first.location[2],
+                100.0 * first.yielded_share
+            )
+        });
+        self.stability_warning().into_iter().chain(local_warning).collect()
+    }
+
+    /// The warning when the scene asks for the stability check but the solver gave no inertia at
+    /// some accepted steps; `None` otherwise.
+    fn stability_warning(&self) -> Option<String> {
         let n = self.structure.stability_unchecked_steps;
         (n > 0).then(|| {
             format!(
@@ -248,13 +345,14 @@ impl Simulation {
     pub(crate) fn limit_point_evidence(&self, factorized: bool) -> Option<LimitPointEvidence> {
         if let Some(inertia) = self.plugins.linear_solver.inertia().filter(|_| factorized) {
             let pressure = self.pressure_equations();
-            let modes = inertia.negative.saturating_sub(pressure);
+            let modes = inertia.negative.saturating_sub(pressure).saturating_sub(self.structure.local_modes);
             if modes > 0 {
                 return Some(LimitPointEvidence {
                     kind: EvidenceKind::IndefiniteTangent,
                     detail: format!(
                         "the last factorization of the last attempt has {modes} negative pivot(s) beyond the \
-                         {pressure} pressure equations"
+                         {pressure} pressure equations and the {} of local instabilities",
+                        self.structure.local_modes
                     ),
                 });
             }

@@ -40,7 +40,8 @@ pub use buckling_mode::{BucklingMode, Mechanism};
 pub use checkpoint::{BlockState, LoadState, SimulationState};
 pub use energy::EnergyBalance;
 pub use failure::{
-    EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, RATE_GROWTH, RATE_HISTORY, StructureState,
+    EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, LocalInstability, RATE_GROWTH, RATE_HISTORY,
+    StructureState,
 };
 pub(crate) use inlet::disk_triangles;
 pub use layers::{LayerPlan, LayerStart};

@@ -27,7 +27,7 @@ use super::atomic::write_atomic;
 use super::scene_identity::{FNV_OFFSET, SceneIdentity, fnv1a};
 use crate::engine::{
     BlockState, CutRecord, EnergyBalance, EvidenceKind, FailureEvent, FailureKind, LimitPointEvidence, LoadState,
-    Phase, PhaseTimes, RunCounters, SimulationState, StructureState,
+    LocalInstability, Phase, PhaseTimes, RunCounters, SimulationState, StructureState,
 };
 use crate::mesh::{FacetSet, Mesh};
 use crate::plugin::LinearSolverStats;
@@ -40,9 +40,10 @@ use std::path::{Path, PathBuf};
 /// Version 3 added the cut log, the failure of the printed structure and the structure monitor's
 /// state; version 4 identifies the scene by its values ([`SceneIdentity`]) instead of its text;
 /// version 5 added the energy balance of the kinetic-energy bound ([`EnergyBalance`]); version 6
-/// stores a contact by its obstacle's face (obstacles of any shape) instead of an axis and a side.
+/// stores a contact by its obstacle's face (obstacles of any shape) instead of an axis and a side;
+/// version 7 added the local instabilities of the structure monitor ([`LocalInstability`]).
 /// Files of older versions are refused.
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 
 /// The first bytes of every checkpoint file.
 const MAGIC: &[u8; 18] = b"strata-checkpoint\n";
@@ -574,6 +575,8 @@ fn write_structure(w: &mut Writer, s: &StructureState) {
         unstable_modes,
         yielded_fraction,
         displacement_rates,
+        local_modes,
+        local_instabilities,
         stability_unchecked_steps,
     } = s;
     w.usize(*active_cells);
@@ -581,6 +584,18 @@ fn write_structure(w: &mut Writer, s: &StructureState) {
     w.u64(unstable_modes.map_or(0, |m| m as u64 + 1));
     w.f64s(yielded_fraction);
     w.f64s(displacement_rates);
+    w.usize(*local_modes);
+    w.usize(local_instabilities.len());
+    for l in local_instabilities {
+        let LocalInstability { time, step, layers, eigenvalue, participating_nodes, location, yielded_share } = l;
+        w.f64(*time);
+        w.usize(*step);
+        w.usize(*layers);
+        w.f64(*eigenvalue);
+        w.f64(*participating_nodes);
+        w.f64s(location);
+        w.f64(*yielded_share);
+    }
     w.usize(*stability_unchecked_steps);
 }
 
@@ -591,8 +606,22 @@ fn read_structure(r: &mut Reader) -> Result<StructureState, String> {
         unstable_modes: r.usize()?.checked_sub(1),
         yielded_fraction: r.f64s()?,
         displacement_rates: r.f64s()?,
+        local_modes: r.usize()?,
+        local_instabilities: {
+            let n = r.usize()?;
+            (0..n).map(|_| read_local_instability(r)).collect::<Result<_, _>>()?
+        },
         stability_unchecked_steps: r.usize()?,
     })
+}
+
+fn read_local_instability(r: &mut Reader) -> Result<LocalInstability, String> {
+    let (time, step, layers, eigenvalue, participating_nodes) = (r.f64()?, r.usize()?, r.usize()?, r.f64()?, r.f64()?);
+    let location: [f64; 3] = r
+        .f64s()?
+        .try_into()
+        .map_err(|v: Vec<f64>| format!("a local instability's location has {} coordinates", v.len()))?;
+    Ok(LocalInstability { time, step, layers, eigenvalue, participating_nodes, location, yielded_share: r.f64()? })
 }
 
 fn read_state(r: &mut Reader) -> Result<SimulationState, String> {
@@ -829,6 +858,16 @@ mod tests {
                 unstable_modes: Some(0),
                 yielded_fraction: vec![0.5, odd(2), 0.0, 0.0],
                 displacement_rates: vec![1e-3, odd(3), 5e-324],
+                local_modes: 1,
+                local_instabilities: vec![LocalInstability {
+                    time: odd(4),
+                    step: 5,
+                    layers: 3,
+                    eigenvalue: -87.8,
+                    participating_nodes: odd(5),
+                    location: [0.1, odd(6), -0.0],
+                    yielded_share: 0.99,
+                }],
                 stability_unchecked_steps: 2,
             },
             energy: EnergyBalance { initial_kinetic: odd(1), kinetic_gain: 0.1 + 0.2, work: odd(3) },

@@ -186,7 +186,7 @@ pub fn summarize(
         failure,
         structure_failure: sim.failure.clone(),
         structure: sim.has_activation().then(|| sim.structure.clone()),
-        warnings: sim.stability_warning().into_iter().collect(),
+        warnings: sim.structure_warnings(),
         time_reached: sim.time,
         wall_seconds,
         phase_seconds: t
