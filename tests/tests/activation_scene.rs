@@ -148,6 +148,11 @@ fn swept_scene_builds_a_layered_structure() {
     assert_eq!(b.model.mesh.n_cells(), 3 * 10 * 4 * 3);
     let last_time = a.cell_time.iter().copied().fold(0.0, f64::max);
     assert!((last_time - 150.0).abs() < 5.0, "the last cell is printed at the end of layer 3: {last_time}");
+    // The default collapse speed is the build speed: 3 layers of 1 cm over the last activation.
+    let speed = a.failure.collapse_speed.expect("on by default");
+    assert!((speed - 0.03 / last_time).abs() < 1e-12 * speed, "{speed} m/s");
+    let off = built(&text.replace("[activation]", "[activation]\ncollapse_speed = 0.0")).expect("valid");
+    assert_eq!(off.model.activation.expect("schedule").failure.collapse_speed, None);
 }
 
 /// Inconsistent scenes are refused with the key named.
@@ -158,6 +163,7 @@ fn inconsistent_activation_scenes_are_refused() {
         (WALL.replace("generator = \"stacked\"", "generator = \"rectangle\""), "`[mesh.sweep]` belongs to"),
         (WALL.replace("path = \"straight\"", "path = \"circle\"\nradius = 0.2"), "must be \"straight\""),
         (WALL.replace("[activation]", "[activation]\ncollapse_fraction = 1.5"), "collapse_fraction"),
+        (WALL.replace("[activation]", "[activation]\ncollapse_speed = -1e-3"), "`activation.collapse_speed` = -0.001"),
         (WALL.replace("speed = 0.01", "speed = -1.0"), "mesh.sweep.speed"),
         (WALL.replace("path = \"straight\"", "path = \"path.rhai\""), "no script host"),
         (

@@ -13,7 +13,9 @@
 //!   ([`StructureState::local_modes`]) and only further ones count;
 //! - **plastic collapse**: a layer whose yielded volume fraction reaches
 //!   [`FailureCriteria::collapse_fraction`](crate::model::FailureCriteria) — a yielded band
-//!   through the wall;
+//!   through the wall — or the structure flowing: its mean nodal speed above
+//!   [`FailureCriteria::collapse_speed`](crate::model::FailureCriteria) (by default the print's
+//!   build speed) at [`RATE_HISTORY`] accepted steps in a row;
 //! - **limit point**: no attempt of a step finds an equilibrium even at the smallest step (or the
 //!   accepted step collapses), *and* there is evidence that the structure is at a limit point
 //!   ([`LimitPointEvidence`]): the tangent of the last attempt's last factorization is indefinite
@@ -146,6 +148,10 @@ pub struct StructureState {
     /// Displacement rate `max_a |Δu_a| / Δt` (m/s) of the last accepted steps, oldest first (at
     /// most [`RATE_HISTORY`]).
     pub displacement_rates: Vec<f64>,
+    /// Mean speed `Σ_a |Δu_a| / (N Δt)` (m/s) of the structure's `N` nodes (those active at the
+    /// start of each step) at the last accepted steps, oldest first (at most [`RATE_HISTORY`]):
+    /// the measure of [`FailureCriteria::collapse_speed`](crate::model::FailureCriteria).
+    pub mean_speeds: Vec<f64>,
     /// Negative pivots beyond the pressure equations that belong to local instabilities (set
     /// aside by the stability check; it drops when they restabilise).
     pub local_modes: usize,
@@ -158,18 +164,23 @@ pub struct StructureState {
 }
 
 impl Simulation {
-    /// Measures the structure after an accepted step of size `h` and records the first failure;
-    /// an error when a stress point has no geometry (the measures would be wrong).
-    pub(crate) fn monitor_structure(&mut self, h: f64) -> Result<(), String> {
+    /// Measures the structure after an accepted step of size `h`, whose first `settled_cells`
+    /// cells were active at its start, and records the first failure; an error when a stress
+    /// point has no geometry (the measures would be wrong).
+    pub(crate) fn monitor_structure(&mut self, h: f64, settled_cells: usize) -> Result<(), String> {
         let Some(state) = self.activation.as_ref() else { return Ok(()) };
         let criteria = state.schedule.failure;
         let layers = state.top_layer() + 1;
         let unstable_modes = self.unstable_modes();
         let yielded_fraction = self.yielded_fractions()?;
+        let (rate, speed) = self.nodal_speeds(h, settled_cells);
         let mut displacement_rates = std::mem::take(&mut self.structure.displacement_rates);
-        displacement_rates.push(self.displacement_rate(h));
-        if displacement_rates.len() > RATE_HISTORY {
-            displacement_rates.remove(0);
+        let mut mean_speeds = std::mem::take(&mut self.structure.mean_speeds);
+        for (history, value) in [(&mut displacement_rates, rate), (&mut mean_speeds, speed)] {
+            history.push(value);
+            if history.len() > RATE_HISTORY {
+                history.remove(0);
+            }
         }
         let stability_unchecked_steps =
             self.structure.stability_unchecked_steps + usize::from(criteria.stability && unstable_modes.is_none());
@@ -232,8 +243,25 @@ impl Simulation {
                 local_modes = modes;
             }
         }
+        let flowing = criteria
+            .collapse_speed
+            .filter(|&v| mean_speeds.len() == RATE_HISTORY && mean_speeds.iter().all(|&r| r > v));
         let failure = if let Some((detail, mode)) = buckling {
             Some((FailureKind::LossOfStability, layers - 1, detail, mode))
+        } else if let Some(speed) = flowing {
+            let (layer, fraction) =
+                yielded_fraction.iter().copied().enumerate().fold((0, 0.0), |m, f| if f.1 > m.1 { f } else { m });
+            Some((
+                FailureKind::PlasticCollapse,
+                layer,
+                format!(
+                    "the structure flows: its mean nodal speed at the last {RATE_HISTORY} accepted steps {} m/s, \
+                     faster than the collapse speed {speed:.3e} m/s (the most yielded layer, {layer}, {:.1} % yielded)",
+                    mean_speeds.iter().map(|r| format!("{r:.3e}")).collect::<Vec<_>>().join(", "),
+                    100.0 * fraction
+                ),
+                None,
+            ))
         } else {
             criteria.collapse_fraction.and_then(|limit| {
                 yielded_fraction.iter().position(|&f| f >= limit).map(|layer| {
@@ -270,6 +298,7 @@ impl Simulation {
             unstable_modes,
             yielded_fraction,
             displacement_rates,
+            mean_speeds,
             local_modes,
             local_instabilities,
             stability_unchecked_steps,
@@ -315,12 +344,23 @@ impl Simulation {
         })
     }
 
-    /// `max_a |Δu_a| / h` over the nodes of the accepted step of size `h` (the unknowns still hold
-    /// its `Δu`), m/s.
-    fn displacement_rate(&self, h: f64) -> f64 {
+    /// `(max_a |Δu_a| / h, Σ_a |Δu_a| / (N h))` over the `N` nodes of the first `settled_cells`
+    /// cells (those active at the start of the accepted step of size `h`; the unknowns still hold
+    /// its `Δu`), m/s. The nodes activated in the step are left out: a fresh layer settles onto
+    /// the structure in its first step (the 250 mm square of examples/07: its top nodes move
+    /// 0.86 mm in their first 2.4 s step), which is not a motion of the structure. The maximum is
+    /// local (the young corner under the nozzle of that square: 4.8e-4 m/s at 25 layers); the mean
+    /// is the structure's own speed.
+    fn nodal_speeds(&self, h: f64, settled_cells: usize) -> (f64, f64) {
         let dim = self.dim();
-        let du = self.attempt.unknowns.chunks(dim + 1).map(|u| u[..dim].iter().map(|x| x * x).sum::<f64>().sqrt());
-        du.fold(0.0, f64::max) / h
+        let mesh = &self.model.mesh;
+        let mut settled = vec![false; mesh.n_nodes()];
+        (0..settled_cells.min(mesh.n_cells())).for_each(|c| mesh.cell(c).iter().for_each(|&a| settled[a] = true));
+        let du = self.attempt.unknowns.chunks(dim + 1).zip(&settled).filter(|(_, s)| **s);
+        let (max, sum, n) = du
+            .map(|(u, _)| u[..dim].iter().map(|x| x * x).sum::<f64>().sqrt())
+            .fold((0.0, 0.0, 0usize), |(m, s, n), v| (f64::max(m, v), s + v, n + 1));
+        (max / h, if n > 0 { sum / (n as f64 * h) } else { 0.0 })
     }
 
     /// Whether the structure monitor checks loss of stability (element activation with

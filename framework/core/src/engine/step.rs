@@ -160,7 +160,9 @@ impl Simulation {
         };
         let setup = self.set_up_step(dt, &mut start_of_step).map_err(|f| self.stop_step(f, &start_of_step))?;
         let accepted = self.solve_step(dt, &start_of_step)?;
-        self.finish_step(accepted, setup)
+        // After a remesh the cells are numbered anew: the monitor then measures every node.
+        let settled_cells = if setup.remesh.is_some() { usize::MAX } else { start_of_step.active_cells };
+        self.finish_step(accepted, setup, settled_cells)
     }
 
     /// Stages 1–6 for an attempt of size `dt`; records in `start_of_step` the contact set the
@@ -276,14 +278,21 @@ impl Simulation {
     }
 
     /// Stage 10: commits the accepted attempt, settles the contact set on it and monitors the
-    /// structure; the step's report.
-    fn finish_step(&mut self, accepted: Accepted, setup: StepSetup) -> Result<StepReport, StepFailure> {
+    /// structure (whose first `settled_cells` cells were active at the start of the step); the
+    /// step's report.
+    fn finish_step(
+        &mut self,
+        accepted: Accepted,
+        setup: StepSetup,
+        settled_cells: usize,
+    ) -> Result<StepReport, StepFailure> {
         let Accepted { h, converged, energy, cuts, failures } = accepted;
         self.record_energy(energy);
         let start = self.time;
         self.commit(h, converged.inlet_advance);
         self.settle_contacts(start, h).map_err(|e| setup_failure(self.time, h, "settling contact", e))?;
-        self.monitor_structure(h).map_err(|e| setup_failure(self.time, h, "monitoring the structure", e))?;
+        self.monitor_structure(h, settled_cells)
+            .map_err(|e| setup_failure(self.time, h, "monitoring the structure", e))?;
         self.counters.steps += 1;
         let iterations = converged.iterations;
         self.counters.max_newton_iterations =

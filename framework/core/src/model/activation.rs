@@ -26,6 +26,10 @@ pub struct FailureCriteria {
     /// Plastic collapse: a layer whose yielded volume fraction reaches this value (a yielded band
     /// through the wall); `None` disables the check.
     pub collapse_fraction: Option<f64>,
+    /// Plastic collapse by flow: the structure's mean nodal speed `Σ_a |Δu_a| / (N Δt)` exceeds
+    /// this speed (m/s) at [`RATE_HISTORY`](crate::engine::RATE_HISTORY) accepted steps in a row;
+    /// `None` disables the check.
+    pub collapse_speed: Option<f64>,
     /// Stop the run at the first failure (otherwise it is recorded and the run goes on).
     pub stop: bool,
     /// How many of the lowest layers have their yielded fraction written to `history.csv`.
@@ -34,7 +38,7 @@ pub struct FailureCriteria {
 
 impl Default for FailureCriteria {
     fn default() -> Self {
-        Self { stability: true, collapse_fraction: Some(0.9), stop: true, monitored_layers: 3 }
+        Self { stability: true, collapse_fraction: Some(0.9), collapse_speed: None, stop: true, monitored_layers: 3 }
     }
 }
 

@@ -575,6 +575,7 @@ fn write_structure(w: &mut Writer, s: &StructureState) {
         unstable_modes,
         yielded_fraction,
         displacement_rates,
+        mean_speeds,
         local_modes,
         local_instabilities,
         stability_unchecked_steps,
@@ -584,6 +585,7 @@ fn write_structure(w: &mut Writer, s: &StructureState) {
     w.u64(unstable_modes.map_or(0, |m| m as u64 + 1));
     w.f64s(yielded_fraction);
     w.f64s(displacement_rates);
+    w.f64s(mean_speeds);
     w.usize(*local_modes);
     w.usize(local_instabilities.len());
     for l in local_instabilities {
@@ -606,6 +608,7 @@ fn read_structure(r: &mut Reader) -> Result<StructureState, String> {
         unstable_modes: r.usize()?.checked_sub(1),
         yielded_fraction: r.f64s()?,
         displacement_rates: r.f64s()?,
+        mean_speeds: r.f64s()?,
         local_modes: r.usize()?,
         local_instabilities: {
             let n = r.usize()?;
@@ -858,6 +861,7 @@ mod tests {
                 unstable_modes: Some(0),
                 yielded_fraction: vec![0.5, odd(2), 0.0, 0.0],
                 displacement_rates: vec![1e-3, odd(3), 5e-324],
+                mean_speeds: vec![odd(7), 2e-5],
                 local_modes: 1,
                 local_instabilities: vec![LocalInstability {
                     time: odd(4),

@@ -150,6 +150,10 @@ pub struct ActivationSpec {
     /// Yielded volume fraction of a layer that counts as plastic collapse (default 0.9; 0: off).
     #[serde(default = "default_collapse_fraction")]
     pub collapse_fraction: f64,
+    /// Displacement rate (m/s) that counts as plastic collapse by flow (default: the build speed
+    /// of the print, its height over its printing time; 0: off).
+    #[serde(default)]
+    pub collapse_speed: Option<f64>,
     /// Stop the run at the first failure (default true).
     #[serde(default = "yes")]
     pub stop: bool,
@@ -160,7 +164,7 @@ pub struct ActivationSpec {
 
 impl Default for ActivationSpec {
     fn default() -> Self {
-        Self { stability: true, collapse_fraction: 0.9, stop: true, monitored_layers: 3 }
+        Self { stability: true, collapse_fraction: 0.9, collapse_speed: None, stop: true, monitored_layers: 3 }
     }
 }
 

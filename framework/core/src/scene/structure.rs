@@ -186,6 +186,29 @@ fn apply_imperfection(mesh: &mut Mesh, amplitude: f64, dim: usize) -> Result<(),
     mesh.validate().map_err(|e| format!("`mesh.sweep.imperfection` = {amplitude} m folds the mesh: {e}"))
 }
 
+/// The build speed of a structure, `H / t_print` (m/s): its height (extent along the last axis)
+/// over the activation time of its last cell. The default of `activation.collapse_speed`: a
+/// structure that deforms faster than it is built is collapsing. Measured on the 250 mm square of
+/// examples/07 (build speed 9.9e-4 m/s): its mean nodal speed is 8.2e-5 m/s at 25 layers (12×
+/// below) and 1.3–2.0e-3 m/s at 35 layers, where the settlement accelerates; left to go on past
+/// that, its nodes move at up to 0.04 m/s at 36 layers (steps cut to 0.075 s).
+fn build_speed(structure: &Structure) -> Result<f64, String> {
+    let up = structure.mesh.dim - 1;
+    let (lo, hi) =
+        structure.mesh.nodes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x[up]), h.max(x[up])));
+    let last = structure.cell_time.iter().copied().fold(0.0, f64::max);
+    let speed = (hi - lo) / last;
+    if speed.is_finite() && speed > 0.0 {
+        Ok(speed)
+    } else {
+        Err(format!(
+            "the structure's build speed (height {} m over its printing time {last} s) is not a speed; set \
+             `activation.collapse_speed` (m/s, 0: off)",
+            hi - lo
+        ))
+    }
+}
+
 /// The activation schedule of a structure with the failure criteria of `[activation]`.
 pub(crate) fn activation(structure: &Structure, spec: &ActivationSpec) -> Result<Activation, String> {
     let collapse_fraction = match spec.collapse_fraction {
@@ -193,12 +216,19 @@ pub(crate) fn activation(structure: &Structure, spec: &ActivationSpec) -> Result
         f if f > 0.0 && f <= 1.0 => Some(f),
         f => return Err(format!("`activation.collapse_fraction` = {f}: allowed 0 (off) or a fraction in (0, 1]")),
     };
+    let collapse_speed = match spec.collapse_speed {
+        None => Some(build_speed(structure)?),
+        Some(0.0) => None,
+        Some(v) if v > 0.0 && v.is_finite() => Some(v),
+        Some(v) => return Err(format!("`activation.collapse_speed` = {v}: allowed 0 (off) or a speed > 0 (m/s)")),
+    };
     Ok(Activation {
         cell_time: structure.cell_time.clone(),
         cell_layer: structure.cell_layer.clone(),
         failure: FailureCriteria {
             stability: spec.stability,
             collapse_fraction,
+            collapse_speed,
             stop: spec.stop,
             monitored_layers: spec.monitored_layers,
         },
