@@ -186,63 +186,16 @@ impl Simulation {
             self.structure.stability_unchecked_steps + usize::from(criteria.stability && unstable_modes.is_none());
         let (mut local_modes, mut local_instabilities) =
             (self.structure.local_modes, std::mem::take(&mut self.structure.local_instabilities));
-        let mut buckling = None;
-        if let Some(modes) = unstable_modes.filter(|_| criteria.stability && self.failure.is_none()) {
-            if modes > local_modes {
-                match self.buckling_modes(modes) {
-                    Ok(found) => {
-                        let structural = found.iter().position(|m| m.mechanism != Mechanism::LocalInstability);
-                        match structural {
-                            None if found.len() == modes => {
-                                for m in &found[..modes - local_modes] {
-                                    local_instabilities.push(LocalInstability {
-                                        time: self.time,
-                                        step: self.step,
-                                        layers,
-                                        eigenvalue: m.eigenvalue,
-                                        participating_nodes: m.participating_nodes,
-                                        location: m.location,
-                                        yielded_share: m.yielded_share,
-                                    });
-                                }
-                                local_modes = modes;
-                            }
-                            None => {
-                                let detail = format!(
-                                    "{modes} negative pivot(s) of the tangent beyond the {} pressure equations; the \
-                                     Lanczos iteration resolved {} of them, all local",
-                                    self.pressure_equations(),
-                                    found.len()
-                                );
-                                buckling = Some((detail, found.into_iter().next()));
-                            }
-                            Some(k) => {
-                                let detail = format!(
-                                    "{modes} negative pivot(s) of the tangent beyond the {} pressure equations{}",
-                                    self.pressure_equations(),
-                                    if local_modes > 0 {
-                                        format!(" ({local_modes} of them local instabilities)")
-                                    } else {
-                                        String::new()
-                                    }
-                                );
-                                buckling = Some((detail, found.into_iter().nth(k)));
-                            }
-                        }
-                    }
-                    Err(e) => {
-                        let detail = format!(
-                            "{modes} negative pivot(s) of the tangent beyond the {} pressure equations; the buckling \
-                             mode could not be estimated: {e}",
-                            self.pressure_equations()
-                        );
-                        buckling = Some((detail, None));
-                    }
-                }
-            } else {
-                local_modes = modes;
+        let buckling = match unstable_modes.filter(|_| criteria.stability && self.failure.is_none()) {
+            Some(modes) if modes > local_modes => {
+                self.classify_unstable_modes(modes, layers, &mut local_modes, &mut local_instabilities)
             }
-        }
+            Some(modes) => {
+                local_modes = modes;
+                None
+            }
+            None => None,
+        };
         let flowing = criteria
             .collapse_speed
             .filter(|&v| mean_speeds.len() == RATE_HISTORY && mean_speeds.iter().all(|&r| r > v));
@@ -304,6 +257,55 @@ impl Simulation {
             stability_unchecked_steps,
         };
         Ok(())
+    }
+
+    /// Computes the `modes` unstable modes of the last factorization, `local_modes` of which were
+    /// local instabilities before: when every one is local, records the new ones and sets them
+    /// aside (`None`); otherwise the loss of stability's detail and its first structural mode.
+    fn classify_unstable_modes(
+        &mut self,
+        modes: usize,
+        layers: usize,
+        local_modes: &mut usize,
+        local_instabilities: &mut Vec<LocalInstability>,
+    ) -> Option<(String, Option<BucklingMode>)> {
+        let pivots = format!(
+            "{modes} negative pivot(s) of the tangent beyond the {} pressure equations",
+            self.pressure_equations()
+        );
+        let found = match self.buckling_modes(modes) {
+            Ok(found) => found,
+            Err(e) => return Some((format!("{pivots}; the buckling mode could not be estimated: {e}"), None)),
+        };
+        match found.iter().position(|m| m.mechanism != Mechanism::LocalInstability) {
+            None if found.len() == modes => {
+                for m in &found[..modes - *local_modes] {
+                    local_instabilities.push(LocalInstability {
+                        time: self.time,
+                        step: self.step,
+                        layers,
+                        eigenvalue: m.eigenvalue,
+                        participating_nodes: m.participating_nodes,
+                        location: m.location,
+                        yielded_share: m.yielded_share,
+                    });
+                }
+                *local_modes = modes;
+                None
+            }
+            None => {
+                let detail = format!("{pivots}; the Lanczos iteration resolved {} of them, all local", found.len());
+                Some((detail, found.into_iter().next()))
+            }
+            Some(k) => {
+                let local = if *local_modes > 0 {
+                    format!(" ({} of them local instabilities)", *local_modes)
+                } else {
+                    String::new()
+                };
+                Some((format!("{pivots}{local}"), found.into_iter().nth(k)))
+            }
+        }
     }
 
     /// The warnings of the structure monitor for `summary.json` and the terminal: the stability
