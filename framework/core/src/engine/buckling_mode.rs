@@ -25,9 +25,11 @@
 //! take part. Below [`LOCAL_PARTICIPATION`] the mode is a local instability of a few nodes, not a
 //! failure of the structure: measured on the Suiker squares of examples/07, 3 and 17 nodes of
 //! 5.8k and 14k (`P` = 6e-4 and 1.2e-3) at the start of a corner arc and at the inside of a
-//! corner, in yielded material under compression (a material instability of the perfectly plastic
-//! law at finite strain, which appears first where the mesh is finest); a buckled or collapsing
-//! structure moves a large part of its nodes (the Greenhill wall: `P` ≈ 0.3).
+//! corner, in yielded material under compression (probably a material instability of the
+//! perfectly plastic law at finite strain; both sit where the swept mesh has short cells, at the
+//! corners); a buckled or collapsing
+//! structure moves a large part of its nodes (the Greenhill wall of tests/tests/activation_scene.rs:
+//! `P` = 0.43).
 //!
 //! **Elastic or plastic.** The mode's deformation `ε(m) = sym ∇m` at each stress point, weighted
 //! by its measure, gives the share `Σ_yielded V ‖ε(m)‖² / Σ V ‖ε(m)‖²` of the mode that deforms
@@ -49,8 +51,8 @@ pub const TOLERANCE: f64 = 1e-8;
 /// material (see the module doc).
 pub const PLASTIC_SHARE: f64 = 0.5;
 /// A mode whose participation ratio is below this moves less than 1 % of the nodes: a local
-/// instability (module doc). The measured local modes are 10× below it, the global ones 30×
-/// above.
+/// instability (module doc). The measured local modes are 8–17× below it, the Greenhill wall's
+/// buckling mode 43× above.
 pub const LOCAL_PARTICIPATION: f64 = 0.01;
 
 /// Local instability, elastic bifurcation or plastic mechanism, decided from how many nodes the
