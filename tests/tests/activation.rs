@@ -192,14 +192,10 @@ fn constant_modulus_strip_buckles_at_greenhill_height() {
     );
 }
 
-/// Plastic collapse: a free-standing column (3D, square section, frictionless bed) of
-/// viscoplastic material with yield stress τ0 is in uniaxial stress `σ_zz = −ρ g (H − z)`, so its
-/// bottom yields through once `ρ g H` exceeds `√3 τ0` by the weight of one layer (the bottom layer's
-/// points sit up to one layer above the bed). Expected failure within `[H_c, H_c + 2h]`,
-/// `H_c = √3 τ0 / (ρ g)` (the second layer height allows for the viscous overstress and the
-/// collapse fraction of 90 %).
-#[test]
-fn weak_column_collapses_where_rho_g_h_equals_sqrt3_tau0() {
+/// The free-standing column of [`weak_column_collapses_where_rho_g_h_equals_sqrt3_tau0`]: 30
+/// layers of `h` = 5 mm, one every 10 s, τ0 = 1 kPa, ρ = 2000 kg/m³, run to the end under
+/// `failure`; returns the failure, the simulation, `H_c = √3 τ0 / (ρ g)` and `h`.
+fn weak_column(failure: FailureCriteria) -> (strata::engine::FailureEvent, Simulation, f64, f64) {
     let (tau0, density, h) = (1000.0, 2000.0, 0.005);
     let critical = 3f64.sqrt() * tau0 / (density * GRAVITY);
     let layers = 30;
@@ -229,19 +225,49 @@ fn weak_column_collapses_where_rho_g_h_equals_sqrt3_tau0() {
     model.prescribe("origin", 1, zero()).expect("origin");
     model.prescribe("on_x", 1, zero()).expect("rotation");
     model.gravity = Some(Vector3::new(0.0, 0.0, -GRAVITY));
-    model.activation = Some(Activation { cell_time, cell_layer, failure: FailureCriteria::default() });
+    model.activation = Some(Activation { cell_time, cell_layer, failure });
     let mut sim = quasi_static_ldlt(model);
     run(&mut sim, RunControl { end_time: 10.0 * layers as f64, dt: 10.0 }, &mut ()).expect("runs");
     let failure = sim.failure.clone().expect("the column collapses");
-    let height = failure.layers as f64 * h;
     println!(
-        "{} with {} layers: H = {height:.4} m vs √3 τ0/(ρ g) = {critical:.4} m ({}); yielded fractions {:?}",
+        "{} with {} layers: H = {:.4} m vs √3 τ0/(ρ g) = {critical:.4} m ({}); yielded fractions {:?}",
         failure.kind.name(),
         failure.layers,
+        failure.layers as f64 * h,
         failure.detail,
         &sim.structure.yielded_fraction[..4]
     );
+    (failure, sim, critical, h)
+}
+
+/// Plastic collapse: a free-standing column (3D, square section, frictionless bed) of
+/// viscoplastic material with yield stress τ0 is in uniaxial stress `σ_zz = −ρ g (H − z)`, so its
+/// bottom yields through once `ρ g H` exceeds `√3 τ0` by the weight of one layer (the bottom layer's
+/// points sit up to one layer above the bed). Expected failure within `[H_c, H_c + 2h]`,
+/// `H_c = √3 τ0 / (ρ g)` (the second layer height allows for the viscous overstress and the
+/// collapse fraction of 90 %).
+#[test]
+fn weak_column_collapses_where_rho_g_h_equals_sqrt3_tau0() {
+    let (failure, _, critical, h) = weak_column(FailureCriteria::default());
+    let height = failure.layers as f64 * h;
     assert_eq!(failure.kind, FailureKind::PlasticCollapse);
     assert_eq!(failure.layer, 0, "the bottom layer yields through");
     assert!(height >= critical && height <= critical + 2.0 * h, "H = {height} vs H_c = {critical}");
+}
+
+/// The same column with the flow criterion alone (no yielded fraction), at its build speed
+/// `h / 10 s` = 5e-4 m/s: it flows once its bottom has yielded through, so it collapses where the
+/// yielded fraction says, plus the 3 accepted steps (one layer each) the criterion waits, at most
+/// 2 more layers: within `[H_c, H_c + 4h]` (measured: 20 layers, 19 by the yielded fraction,
+/// flowing at 0.1–0.18 m/s, 200× the build speed). A criterion that fired early (a standing
+/// column settles by its elastic strain only) or never fails this.
+#[test]
+fn weak_column_collapses_by_flow_where_rho_g_h_equals_sqrt3_tau0() {
+    let criteria =
+        FailureCriteria { collapse_fraction: None, collapse_speed: Some(0.005 / 10.0), ..FailureCriteria::default() };
+    let (failure, _, critical, h) = weak_column(criteria);
+    let height = failure.layers as f64 * h;
+    assert_eq!(failure.kind, FailureKind::PlasticCollapse);
+    assert!(failure.detail.starts_with("the structure flows"), "{}", failure.detail);
+    assert!(height >= critical && height <= critical + 4.0 * h, "H = {height} vs H_c = {critical}");
 }
