@@ -178,12 +178,18 @@ fn apply_imperfection(mesh: &mut Mesh, amplitude: f64, dim: usize) -> Result<(),
         return Ok(());
     }
     let up = dim - 1;
-    let (lo, hi) = mesh.nodes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x[up]), h.max(x[up])));
+    let (lo, hi) = vertical_extent(mesh);
     for x in &mut mesh.nodes {
         let s = (x[up] - lo) / (hi - lo);
         x.x += amplitude * s * s;
     }
     mesh.validate().map_err(|e| format!("`mesh.sweep.imperfection` = {amplitude} m folds the mesh: {e}"))
+}
+
+/// The lowest and highest node coordinates along the last (vertical) axis, m.
+fn vertical_extent(mesh: &Mesh) -> (f64, f64) {
+    let up = mesh.dim - 1;
+    mesh.nodes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x[up]), h.max(x[up])))
 }
 
 /// The build speed of a structure, `H / t_print` (m/s): its height (extent along the last axis)
@@ -193,9 +199,7 @@ fn apply_imperfection(mesh: &mut Mesh, amplitude: f64, dim: usize) -> Result<(),
 /// below) and 1.3–2.0e-3 m/s at 35 layers, where the settlement accelerates; left to go on past
 /// that, its nodes move at up to 0.04 m/s at 36 layers (steps cut to 0.075 s).
 fn build_speed(structure: &Structure) -> Result<f64, String> {
-    let up = structure.mesh.dim - 1;
-    let (lo, hi) =
-        structure.mesh.nodes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x[up]), h.max(x[up])));
+    let (lo, hi) = vertical_extent(&structure.mesh);
     let last = structure.cell_time.iter().copied().fold(0.0, f64::max);
     let speed = (hi - lo) / last;
     if speed.is_finite() && speed > 0.0 {
